@@ -7,7 +7,7 @@ package_name = 'piezo_analysis'
 setup(
     name=package_name,
     version='0.1.0',
-    packages=find_packages(exclude=['test']),
+    packages=find_packages(exclude=['test', 'bench']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
@@ -25,6 +25,7 @@ setup(
     entry_points={
         'console_scripts': [
             'slip_angle_node = piezo_analysis.slip_angle_node:main',
+            'analyze = piezo_analysis.analyze_cli:main',
         ],
     },
 )

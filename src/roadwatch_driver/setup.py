@@ -7,7 +7,7 @@ package_name = 'roadwatch_driver'
 setup(
     name=package_name,
     version='0.1.0',
-    packages=find_packages(exclude=['test']),
+    packages=find_packages(exclude=['test', 'bench']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
@@ -22,6 +22,7 @@ setup(
     entry_points={
         'console_scripts': [
             'roadwatch_node = roadwatch_driver.roadwatch_node:main',
+            'roadwatch_simulator = roadwatch_driver.simulator:main',
         ],
     },
 )

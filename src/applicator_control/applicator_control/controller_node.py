@@ -1,15 +1,311 @@
-"""Decides when and how much material to spread (report §3.2)."""
+"""Applicator controller node: the spot-treatment law of report §3.2, timed by L/V.
 
+Each control period it evaluates the law on the newest friction estimate, low-friction
+decision and pavement temperature (`SpotTreatmentControlLaw`). A change of the decision
+is a road edge at the friction wheel; `ApplicationScheduler` turns it into a command that
+takes effect when the spreader, `wheel_to_spreader_m` behind the wheel, reaches the same
+spot (Table 1.1), using the wheel's estimate of when it crossed the change. The current
+command is repeated every `heartbeat_period_s`, so the relay's watchdog only trips when
+this node stops. A missing or stale temperature or friction estimate means no automatic
+application, and an alert on `/diagnostics`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from builtin_interfaces.msg import Time as TimeMsg
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
+from rclpy.time import Time
+from sensor_msgs.msg import Temperature
+
+from applicator_control.application_timing import ApplicationScheduler, TimingConfig
+from applicator_control.control_law import (
+    ControlDecision,
+    ControlInputs,
+    ControlLawConfig,
+    Reason,
+    SpotTreatmentControlLaw,
+)
+from applicator_control.errors import ApplicatorControlError, InvalidInputError
+from applicator_control.qos import COMMAND_QOS, ESTIMATE_QOS, EVENT_QOS
+from applicator_control.rate_table import RateEntry
+from applicator_control.units import fahrenheit_to_celsius
+from friction_msgs.msg import (
+    ApplicationCommand,
+    FrictionEstimate,
+    SurfaceChangeEvent,
+    WheelSamples,
+)
+
+LAW_PARAMETERS = {
+    # name: (default, description, range or None)
+    'pavement_on_below_f': (15.0, 'degF; spot treatment only below this (report §3.2)',
+                            (-60.0, 60.0)),
+    'pavement_off_at_f': (16.0, 'degF; cold latch clears at or above this (hysteresis)',
+                          (-60.0, 60.0)),
+    'mu_on_below': (0.6, 'friction below this is low (report §3.2)', (0.0, 1.0)),
+    'mu_off_at': (0.65, 'low-friction latch clears at or above this', (0.0, 1.0)),
+    'min_on_s': (1.0, 's; minimum time the applicator stays on', (0.0, 60.0)),
+    'max_temperature_age_s': (5.0, 's; an older pavement temperature is stale', (0.1, 600.0)),
+}
+"""Control-law parameters; they may be changed at runtime (validated as a whole)."""
+
+
+@dataclass
+class _LatestEvent:
+    low_friction: bool
+    change_time: float
+
+
+def _seconds(stamp: TimeMsg) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
 
 
 class ControllerNode(Node):
-    """The `controller_node` node of the snowplow graph."""
+    """Decides application on/off and rate, and when the edge must reach the spreader."""
 
     def __init__(self) -> None:
         super().__init__('controller_node')
+        for name, (default, description, bounds) in LAW_PARAMETERS.items():
+            self.declare_parameter(name, default, ParameterDescriptor(
+                description=description, floating_point_range=[FloatingPointRange(
+                    from_value=bounds[0], to_value=bounds[1])]))
+        self.declare_parameter('material', 'winter_sand', ParameterDescriptor(
+            description='MnDOT table column: salt_brine_prewet, salt_blend_prewet, '
+                        'dry_salt or winter_sand'))
+        self.declare_parameter('condition', 'snow', ParameterDescriptor(
+            description='MnDOT weather condition: snow or freezing_rain'))
+        self.declare_parameter('trend', 'falling', ParameterDescriptor(
+            description='pavement temperature trend: rising, steady or falling'))
+        self.declare_parameter('use_detector_decision', True, ParameterDescriptor(
+            description='low friction from the change detector (else from mu thresholds)'))
+        self.declare_parameter('wheel_to_spreader_m', 6.0, ParameterDescriptor(
+            description='m from the friction wheel to the spreader (L of Table 1.1)',
+            read_only=True))
+        self.declare_parameter('response_s', 0.1, ParameterDescriptor(
+            description='s from command to material leaving the spreader', read_only=True))
+        self.declare_parameter('estimate_timeout_s', 0.5, ParameterDescriptor(
+            description='s; an older friction estimate is invalid', read_only=True))
+        self.declare_parameter('control_period_s', 0.01, ParameterDescriptor(
+            description='s between evaluations of the law and the schedule', read_only=True))
+        self.declare_parameter('heartbeat_period_s', 0.2, ParameterDescriptor(
+            description='s between repeats of the current command', read_only=True))
+
+        self._law = SpotTreatmentControlLaw(self._law_config(self._parameter_values()))
+        self._scheduler = ApplicationScheduler(TimingConfig(
+            wheel_to_spreader_m=self.get_parameter('wheel_to_spreader_m').value,
+            response_s=self.get_parameter('response_s').value))
+        self._estimate_timeout = self.get_parameter('estimate_timeout_s').value
+        self._use_detector = self.get_parameter('use_detector_decision').value
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        self._estimate: FrictionEstimate | None = None
+        self._temperature: Temperature | None = None
+        self._event: _LatestEvent | None = None
+        self._wheel_on = False         # decision at the wheel
+        self._last_edge_time = float('-inf')
+        self._command_on = False       # last command sent to the relay
+        self._rate: RateEntry | None = None
+        self._decision: ControlDecision | None = None
+        self._reason = 'start-up: off'
+        self._late_edges = 0
+        self._rejected_speeds = 0
+
+        self._command_pub = self.create_publisher(
+            ApplicationCommand, 'applicator/command', COMMAND_QOS)
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_subscription(FrictionEstimate, 'friction/estimate', self._on_estimate,
+                                 ESTIMATE_QOS)
+        self.create_subscription(SurfaceChangeEvent, 'friction/surface_event',
+                                 self._on_event, EVENT_QOS)
+        self.create_subscription(Temperature, 'roadwatch/pavement_temperature',
+                                 self._on_temperature, qos_profile_sensor_data)
+        self.create_subscription(WheelSamples, 'friction_wheel/samples', self._on_samples,
+                                 qos_profile_sensor_data)
+        self.create_timer(self.get_parameter('control_period_s').value, self._control)
+        self.create_timer(self.get_parameter('heartbeat_period_s').value, self._heartbeat)
+        self.create_timer(1.0, self._report)
+
+    # --- parameters -------------------------------------------------------------------
+    def _parameter_values(self) -> dict[str, object]:
+        names = [*LAW_PARAMETERS, 'material', 'condition', 'trend']
+        return {name: self.get_parameter(name).value for name in names}
+
+    @staticmethod
+    def _law_config(values: dict[str, object]) -> ControlLawConfig:
+        return ControlLawConfig(
+            temp_on_c=fahrenheit_to_celsius(values['pavement_on_below_f']),
+            temp_off_c=fahrenheit_to_celsius(values['pavement_off_at_f']),
+            mu_on=values['mu_on_below'], mu_off=values['mu_off_at'],
+            min_on_s=values['min_on_s'], max_temp_age_s=values['max_temperature_age_s'],
+            material=values['material'], condition=values['condition'],
+            trend=values['trend'])
+
+    def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        values = self._parameter_values()
+        changed = {p.name: p.value for p in params if p.name in values}
+        if not changed:
+            return SetParametersResult(successful=True)
+        try:
+            law = SpotTreatmentControlLaw(self._law_config({**values, **changed}))
+        except (ApplicatorControlError, TypeError) as error:
+            return SetParametersResult(successful=False, reason=str(error))
+        self._law = law  # a new law starts with its latches cleared: the next edge is fresh
+        self.get_logger().info(f'control law parameters changed: {changed}')
+        return SetParametersResult(successful=True)
+
+    # --- inputs -----------------------------------------------------------------------
+    def _on_estimate(self, msg: FrictionEstimate) -> None:
+        self._estimate = msg
+
+    def _on_event(self, msg: SurfaceChangeEvent) -> None:
+        self._event = _LatestEvent(msg.low_friction, _seconds(msg.change_stamp))
+
+    def _on_temperature(self, msg: Temperature) -> None:
+        self._temperature = msg
+
+    def _on_samples(self, msg: WheelSamples) -> None:
+        if not len(msg.speed) or not msg.sample_rate > 0.0:
+            return
+        last = _seconds(msg.header.stamp) + (len(msg.speed) - 1) / msg.sample_rate
+        try:
+            self._scheduler.add_speed(last, float(msg.speed[-1]))
+        except InvalidInputError as error:  # NaN speed, time going backwards: skip it
+            self._rejected_speeds += 1
+            self.get_logger().warning(f'speed sample skipped: {error}',
+                                      throttle_duration_sec=5.0)
+
+    # --- control ----------------------------------------------------------------------
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _inputs(self, now: float) -> ControlInputs:
+        estimate, temperature = self._estimate, self._temperature
+        mu, mu_valid = float('nan'), False
+        if estimate is not None:
+            mu = estimate.mu
+            mu_valid = estimate.valid and now - _seconds(estimate.header.stamp) \
+                <= self._estimate_timeout
+        pavement_c, age = None, float('inf')
+        if temperature is not None:
+            pavement_c = temperature.temperature
+            age = now - _seconds(temperature.header.stamp)
+        low_friction = None
+        if self._use_detector:
+            low_friction = self._event.low_friction if self._event is not None else False
+        return ControlInputs(t=now, mu=mu, mu_valid=mu_valid, pavement_temp_c=pavement_c,
+                             temp_age_s=age, low_friction=low_friction)
+
+    def _control(self) -> None:
+        now = self._now()
+        try:
+            decision = self._law.step(self._inputs(now))
+        except InvalidInputError as error:  # e.g. the clock jumped back: stay as we are
+            self.get_logger().warning(f'control step skipped: {error}',
+                                      throttle_duration_sec=5.0)
+            return
+        self._decision = decision
+        if decision.apply:
+            self._rate = decision.rate
+        if decision.apply != self._wheel_on:
+            self._submit_edge(decision, now)
+        for edge in self._scheduler.poll(now):
+            self._command_on = edge.on
+            self._reason = self._edge_reason(edge.on, decision)
+            if edge.late:
+                self._late_edges += 1
+                self.get_logger().warning(
+                    f'too fast to treat the spot exactly: {edge.missed_m + edge.overrun_m:.2f}'
+                    f' m {"missed" if edge.on else "over-treated"}')
+            self._publish(edge.on, edge.effect_time, edge.late,
+                          edge.missed_m + edge.overrun_m)
+
+    def _submit_edge(self, decision: ControlDecision, now: float) -> None:
+        """Hand a wheel-side edge to the scheduler, timed from when the wheel crossed it."""
+        wheel_time = now
+        event = self._event
+        caused_by_event = decision.reason in (Reason.APPLY, Reason.FRICTION_OK)
+        if caused_by_event and event is not None and event.low_friction == decision.apply:
+            wheel_time = min(now, event.change_time)
+        wheel_time = max(wheel_time, self._last_edge_time)  # edges stay in road order
+        for crossed in dict.fromkeys((wheel_time, now)):  # the crossing, else the decision
+            try:
+                self._scheduler.submit_edge(decision.apply, now, wheel_time=crossed)
+            except InvalidInputError as error:
+                problem = str(error)
+                continue
+            self._wheel_on = decision.apply
+            self._last_edge_time = crossed
+            return
+        if decision.apply:  # no usable speed yet: the spot cannot be placed; retried
+            self.get_logger().warning(f'cannot time the application ({problem}); waiting',
+                                      throttle_duration_sec=5.0)
+            return
+        # An OFF edge never waits for the schedule: stop now and start a fresh schedule.
+        self.get_logger().warning(f'cannot time the stop ({problem}); stopping now')
+        self._scheduler = ApplicationScheduler(self._scheduler.config)
+        self._wheel_on = self._command_on = False
+        self._last_edge_time = float('-inf')
+        self._reason = self._edge_reason(False, decision)
+        self._publish(False, now, late=True, lost_length=0.0)
+
+    @staticmethod
+    def _edge_reason(on: bool, decision: ControlDecision) -> str:
+        if on:
+            return f'spot treatment: {decision.detail}'
+        return f'stop: {decision.reason.value}: {decision.detail}'
+
+    def _heartbeat(self) -> None:
+        self._publish(self._command_on, self._now(), late=False, lost_length=0.0)
+
+    def _publish(self, on: bool, effect_time: float, late: bool, lost_length: float) -> None:
+        rate = self._rate if on else None
+        msg = ApplicationCommand(
+            apply=on, material=self._law.config.material.value, reason=self._reason,
+            rate_lb_per_lane_mile=rate.default_lb_per_lane_mile if rate else 0.0,
+            rate_lb_per_two_lane_mile=rate.default_lb_per_two_lane_mile if rate else 0.0,
+            late=late, lost_length=lost_length)
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.effective_time = Time(nanoseconds=round(effect_time * 1e9)).to_msg()
+        self._command_pub.publish(msg)
+
+    def _report(self) -> None:
+        decision = self._decision
+        if decision is None:
+            return
+        if decision.alert:
+            level = DiagnosticStatus.ERROR
+            message = f'no automatic application: {decision.detail}'
+        elif decision.rate_unavailable:
+            level, message = DiagnosticStatus.WARN, decision.rate_unavailable
+        else:
+            level, message = DiagnosticStatus.OK, decision.detail
+        values = {
+            'decision': decision.reason.value, 'apply_at_wheel': self._wheel_on,
+            'command_on': self._command_on, 'cold': decision.cold,
+            'low_friction': decision.low_friction, 'pending_edges': self._scheduler.pending,
+            'late_edges': self._late_edges, 'rejected_speed_samples': self._rejected_speeds,
+            'missed_length_m': f'{self._scheduler.cumulative_missed_m:.2f}',
+            'overrun_length_m': f'{self._scheduler.cumulative_overrun_m:.2f}',
+        }
+        status = DiagnosticStatus(
+            level=level, name=f'{self.get_name()}: applicator control law', message=message,
+            hardware_id='applicator',
+            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self._diag_pub.publish(array)
 
 
 def main(args: list[str] | None = None) -> None:
@@ -20,6 +316,9 @@ def main(args: list[str] | None = None) -> None:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except ApplicatorControlError as error:  # a bad setting: say which, no traceback
+        rclpy.logging.get_logger('controller_node').fatal(str(error))
+        raise SystemExit(2) from None
     finally:
         if node is not None:
             node.destroy_node()

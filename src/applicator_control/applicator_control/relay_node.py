@@ -1,27 +1,145 @@
-"""Drives the applicator relay output, failing safe to off (report §3.1)."""
+"""Applicator relay output node (report §3.1), failing safe to OFF.
 
+A digital output closes a solid-state relay in parallel with the Force America "Burst"
+switch; it is active-low as wired in the report (the pin is driven low to spread). The
+output is OFF at start-up, when no command has arrived for `watchdog_s`, on SIGINT or
+SIGTERM, and on any exception. The state is published reliable and transient-local, so a
+late `ros2 topic echo` still sees the current output.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+import signal
+from types import FrameType
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 import rclpy
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from applicator_control.errors import ApplicatorControlError
+from applicator_control.qos import COMMAND_QOS, STATE_QOS
+from applicator_control.relay_backends import RELAY_BACKENDS, make_relay
+from applicator_control.relay_supervisor import RelayState, RelaySupervisor
+from friction_msgs.msg import ApplicationCommand, ApplicatorState
+
+BACKEND_PARAMETERS = {
+    'sim': {},
+    'gpiod': {'chip_path': '/dev/gpiochip0', 'line_offset': 0},
+    'comedi': {'device_path': '/dev/comedi0', 'subdevice': 2, 'channel': 0},
+}
+"""Per-backend parameters, declared as `<backend>.<name>` with these defaults."""
 
 
 class RelayNode(Node):
-    """The `relay_node` node of the snowplow graph."""
+    """Applies ApplicationCommand on/off to the relay output through a supervisor."""
 
     def __init__(self) -> None:
         super().__init__('relay_node')
+        self.declare_parameter('backend', 'sim', ParameterDescriptor(
+            description=f'output backend: {", ".join(RELAY_BACKENDS)}', read_only=True))
+        self.declare_parameter('active_low', True, ParameterDescriptor(
+            description='drive the pin low to spread, as wired in report §3.1',
+            read_only=True))
+        self.declare_parameter('watchdog_s', 1.0, ParameterDescriptor(
+            description='s without a command before the output is forced OFF',
+            floating_point_range=[FloatingPointRange(from_value=0.05, to_value=60.0)],
+            read_only=True))
+        self.declare_parameter('state_period_s', 0.1, ParameterDescriptor(
+            description='s between ApplicatorState and watchdog checks', read_only=True))
+        for backend, params in BACKEND_PARAMETERS.items():
+            for name, value in params.items():
+                self.declare_parameter(f'{backend}.{name}', value,
+                                       ParameterDescriptor(read_only=True))
+
+        backend_name = self.get_parameter('backend').value
+        options = {name: self.get_parameter(f'{backend_name}.{name}').value
+                   for name in BACKEND_PARAMETERS.get(backend_name, {})}
+        backend = make_relay(backend_name, active_low=self.get_parameter('active_low').value,
+                             **options)
+        self._supervisor = RelaySupervisor(backend, self.get_parameter('watchdog_s').value)
+        self._state_pub = self.create_publisher(ApplicatorState, 'applicator/state', STATE_QOS)
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._hardware_id = ' '.join([backend_name, *map(str, options.values())])
+        self._last_published: RelayState | None = None
+        self._commands = 0
+        self._publish(self._supervisor.start())  # RelayUnavailable propagates to main()
+        self.get_logger().info(
+            f'relay output on {self._hardware_id} is OFF; '
+            f'active_low={backend.active_low}, watchdog {self._supervisor.watchdog_s} s')
+        self.create_subscription(ApplicationCommand, 'applicator/command', self._on_command,
+                                 COMMAND_QOS)
+        self.create_timer(self.get_parameter('state_period_s').value, self._tick)
+
+    def _on_command(self, msg: ApplicationCommand) -> None:
+        self._commands += 1
+        self._publish(self._supervisor.command(msg.apply))
+
+    def _tick(self) -> None:
+        state = self._supervisor.tick()
+        if self._last_published is None or state.fault != self._last_published.fault:
+            if state.fault:
+                self.get_logger().warning(f'output forced OFF: {state.fault}')
+        self._publish(state)
+        self._report(state)
+
+    def _publish(self, state: RelayState) -> None:
+        msg = ApplicatorState(
+            relay_output=bool(state.output_level), applicator_on=state.applicator_on,
+            commanded_on=state.commanded_on,
+            last_command_age=-1.0 if state.last_command_age_s is None
+            else state.last_command_age_s,
+            fault=state.fault, backend=state.backend)
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self._state_pub.publish(msg)
+        self._last_published = state
+
+    def _report(self, state: RelayState) -> None:
+        level = DiagnosticStatus.ERROR if state.fault else DiagnosticStatus.OK
+        values = {**asdict(state), 'commands_received': self._commands}
+        status = DiagnosticStatus(
+            level=level, name=f'{self.get_name()}: applicator relay',
+            message=state.fault or ('spreading' if state.applicator_on else 'off'),
+            hardware_id=self._hardware_id,
+            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self._diag_pub.publish(array)
+
+    def shutdown_output(self) -> None:
+        """Drive OFF and release the output, then publish that final state."""
+        state = self._supervisor.shutdown()
+        if self.context.ok():
+            self._publish(state)
+            self._state_pub.wait_for_all_acked(Duration(seconds=1.0))
+
+
+def _interrupt(signum: int, _frame: FrameType | None) -> None:
+    raise KeyboardInterrupt(signal.Signals(signum).name)
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
+    # SIGINT and SIGTERM end the spin with the context still up, so the final OFF state
+    # is published before the process exits (rclpy's own handlers would shut it first).
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
     node = None
     try:
         node = RelayNode()
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except ApplicatorControlError as error:  # absent device, bad backend: say so clearly
+        rclpy.logging.get_logger('relay_node').fatal(str(error))
+        raise SystemExit(1) from None
     finally:
         if node is not None:
+            node.shutdown_output()  # whatever ended the spin, the output ends OFF
             node.destroy_node()
         rclpy.try_shutdown()
 

@@ -1,15 +1,142 @@
-"""Reads air and pavement temperature from a RoadWatch sensor (report §3.1)."""
+"""RoadWatch air and pavement temperature driver node (report §3.1).
 
+Reads the sensor's hex frames over RS-232 (pyserial), decodes them with the table-driven
+decoder (layout from the `layout.*` parameters) and publishes both temperatures as
+`sensor_msgs/Temperature` in °C. A reading older than `stale_timeout_s` is invalid: the
+node then publishes NaN temperatures once per diagnostics period, so a consumer cannot
+mistake the last good value for a current one. Bad frames, silence and port loss are
+counted in `/diagnostics`; a vanished port (USB unplugged) is re-opened with backoff.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+import math
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import ParameterDescriptor
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import Temperature
+
+from roadwatch_driver.errors import RoadWatchError, SerialLinkError
+from roadwatch_driver.frame_decoder import FrameDecoder, Reading
+from roadwatch_driver.frame_layout import DEFAULT_LAYOUT, FrameLayout
+from roadwatch_driver.serial_link import SerialLink, SerialLinkConfig
+from roadwatch_driver.staleness import FreshnessTracker
+
+LAYOUT_PREFIX = 'layout'
 
 
 class RoadWatchNode(Node):
-    """The `roadwatch_node` node of the snowplow graph."""
+    """Publishes air and pavement temperature from a RoadWatch sensor."""
 
     def __init__(self) -> None:
         super().__init__('roadwatch_node')
+        read_only = ParameterDescriptor(read_only=True)
+        self.declare_parameter('port', '/dev/ttyUSB0', ParameterDescriptor(
+            description='serial device of the RoadWatch sensor', read_only=True))
+        self.declare_parameter('baudrate', 9600, ParameterDescriptor(
+            description='serial speed, 8N1', read_only=True))
+        self.declare_parameter('stale_timeout_s', 3.0, ParameterDescriptor(
+            description='s; a reading older than this is invalid', read_only=True))
+        self.declare_parameter('poll_period_s', 0.05, ParameterDescriptor(
+            description='s between non-blocking reads of the port', read_only=True))
+        self.declare_parameter('diagnostics_period_s', 1.0, read_only)
+        self.declare_parameter('frame_id', 'roadwatch', read_only)
+        for name, value in DEFAULT_LAYOUT.to_parameters().items():
+            self.declare_parameter(f'{LAYOUT_PREFIX}.{name}', value, read_only)
+
+        layout_params = self.get_parameters_by_prefix(LAYOUT_PREFIX)
+        self._layout = FrameLayout.from_parameters(
+            {name: p.value for name, p in layout_params.items()})
+        self._port = self.get_parameter('port').value
+        link_config = SerialLinkConfig(
+            port=self._port, baudrate=self.get_parameter('baudrate').value,
+            read_timeout_s=0.0)  # never block the executor: the timer polls
+        self._link = SerialLink(link_config)
+        self._decoder = FrameDecoder(self._layout)
+        self._freshness = FreshnessTracker(self.get_parameter('stale_timeout_s').value)
+        self._frame_id = self.get_parameter('frame_id').value
+        self._last: Reading | None = None
+        self._started = time.monotonic()
+        self._reported_error: str | None = None
+
+        self._air_pub = self.create_publisher(
+            Temperature, 'roadwatch/air_temperature', qos_profile_sensor_data)
+        self._pavement_pub = self.create_publisher(
+            Temperature, 'roadwatch/pavement_temperature', qos_profile_sensor_data)
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_timer(self.get_parameter('poll_period_s').value, self._poll)
+        self.create_timer(self.get_parameter('diagnostics_period_s').value, self._report)
+
+        try:
+            self._link.open()
+            self.get_logger().info(f'reading RoadWatch frames from {self._port}')
+        except SerialLinkError as error:
+            self._log_link_error(str(error))
+
+    def _poll(self) -> None:
+        data = self._link.read_available()
+        if self._link.last_error and self._link.last_error != self._reported_error:
+            self._log_link_error(self._link.last_error)
+        elif self._link.connected and self._reported_error is not None:
+            self.get_logger().info(f'{self._port} connected again')
+            self._reported_error = None
+        if not data:
+            return
+        for reading in self._decoder.feed(data, time.monotonic()):
+            self._freshness.update(reading.receive_time_s)
+            self._last = reading
+            self._publish(reading.air_temperature_c, reading.pavement_temperature_c)
+
+    def _publish(self, air_c: float, pavement_c: float) -> None:
+        stamp = self.get_clock().now().to_msg()
+        for pub, value in ((self._air_pub, air_c), (self._pavement_pub, pavement_c)):
+            msg = Temperature(temperature=value, variance=0.0)  # variance 0: unknown
+            msg.header.stamp = stamp
+            msg.header.frame_id = self._frame_id
+            pub.publish(msg)
+
+    def _report(self) -> None:
+        now = time.monotonic()
+        fresh = self._freshness.is_fresh(now)
+        if not fresh:
+            self._publish(math.nan, math.nan)  # the last reading is no longer valid
+        silence = self._freshness.silence_s(now)
+        if not self._link.connected:
+            level, message = DiagnosticStatus.ERROR, self._link.last_error or 'port closed'
+        elif not fresh:
+            since = silence if math.isfinite(silence) else now - self._started
+            level, message = DiagnosticStatus.ERROR, f'no valid frame for {since:.1f} s'
+        elif self._decoder.counters.frames_rejected:
+            level, message = DiagnosticStatus.WARN, 'receiving, some frames rejected'
+        else:
+            level, message = DiagnosticStatus.OK, 'receiving'
+        values = {**asdict(self._decoder.counters), **asdict(self._link.counters),
+                  'frames_rejected': self._decoder.counters.frames_rejected,
+                  'silence_s': f'{silence:.3f}', 'reading_valid': fresh}
+        if self._last is not None:
+            values['air_temperature_c'] = f'{self._last.air_temperature_c:.2f}'
+            values['pavement_temperature_c'] = f'{self._last.pavement_temperature_c:.2f}'
+        status = DiagnosticStatus(
+            level=level, name=f'{self.get_name()}: RoadWatch temperature sensor',
+            message=message, hardware_id=self._port,
+            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self._diag_pub.publish(array)
+
+    def _log_link_error(self, error: str) -> None:
+        self._reported_error = error
+        self.get_logger().error(f'{error}; retrying')
+
+    def destroy_node(self) -> None:
+        self._link.close()
+        super().destroy_node()
 
 
 def main(args: list[str] | None = None) -> None:
@@ -20,6 +147,9 @@ def main(args: list[str] | None = None) -> None:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RoadWatchError as error:  # a bad layout or setting: say which, no traceback
+        rclpy.logging.get_logger('roadwatch_node').fatal(str(error))
+        raise SystemExit(2) from None
     finally:
         if node is not None:
             node.destroy_node()

@@ -1,0 +1,72 @@
+# Default parameters of the friction sensing pipeline (ROS 2 parameters file).
+# Report: Erdogan, Alexander, Agrawal, Rajamani, "Automated Winter Road Maintenance Using
+# Road Surface Condition Measurements" (University of Minnesota). Section and equation
+# numbers below refer to it. All values are SI; they are initial values to be tuned.
+
+/**:
+  ros__parameters:
+    sample_rate_hz: 400.0             # [Hz] data acquisition rate (section 2.1)
+
+filter_node:
+  ros__parameters:
+    filter_type: biased_qmf           # [-] butterworth | hann_mean | biased_qmf | accel_aided
+                                      #     (section 1.4; 2.3.2 recommends the biased QMF)
+    butterworth:                      # baseline linear low-pass (section 1.4.1)
+      order: 2                        # [-] filter order (Figure 1.5: 2nd order)
+      cutoff_hz: 1.0                  # [Hz] cut-off (Table 1.2 comparison uses 1 Hz)
+    hann_mean:                        # Hann-weighted arithmetic mean (section 1.4.2)
+      window_s: 0.25                  # [s] window m / fs (~250 ms delay, section 1.4.4)
+    biased_qmf:                       # biased quadratic mean filter (eq. 1.4-1.7)
+      window_s: 0.25                  # [s] Hann window m / fs of eq. 1.4
+      initial_bias_n: 0.0             # [N] bias K at start (eq. 1.4; 0 = plain QMF eq. 1.2)
+      adapt_bias: true                # [-] adapt K from long-run statistics (eq. 1.7)
+      bias_time_constant_s: 60.0      # [s] forgetting time of the K regression (eq. 1.7)
+      bias_smoothing_s: 0.25          # [s] low-pass of window mean/variance before regression
+      bias_detrend_s: 2.0             # [s] slower average removed from them (band-pass)
+      bias_prior_variance_std_n2: 500.0  # [N^2] variance swing below which K stays initial
+      bias_min_n: 0.0                 # [N] lower clamp of K (keeps mu + K > 0)
+      bias_max_n: 100000.0            # [N] upper clamp of K (large K = arithmetic mean)
+    accel_aided:                      # accelerometer aided filter (section 1.4.3)
+      smoothing_window_s: 0.025       # [s] Hann smoothing of force and vertical accel
+      delays_samples: [-3, -2, -1, 0, 1, 2, 3]  # [samples] shift set P (eq. 1.8)
+      correlation_window_s: 0.5       # [s] window of the correlation coefficient (eq. 1.9)
+      secondary_window_s: 0.25        # [s] secondary Hann-weighted mean
+      min_accel_var_m2ps4: 1.0e-6     # [(m/s^2)^2] regularises the scale estimate
+      accel_mean_time_constant_s: 10.0  # [s] long-run accel mean removed (gravity, offset)
+    friction:                         # mu = F_lat / F_N (eq. 1.1)
+      normal_force_n: 1500.0          # [N] normal force of the pneumatic dashpot (1.2.2)
+      sigma_window_s: 0.5             # [s] window of the standard error of mu
+    validity:                         # when the estimate is published as valid
+      min_speed_mps: 2.0              # [m/s] below this speed mu is not valid
+      window_s: 0.5                   # [s] window for the share of good force samples
+      min_coverage: 0.5               # [-] minimum share of good force samples
+
+steering_compensation_node:
+  ros__parameters:                    # steering compensation (section 2.2, Figure 2.2)
+    enabled: true                     # [-] subtract the lateral-acceleration term
+    lpf_order: 2                      # [-] Butterworth order of the force/accel LPF
+    lpf_cutoff_hz: 4.0                # [Hz] LPF cut-off: passes steering, stops 10-20 Hz
+    lag_min_s: 0.0                    # [s] smallest lag searched (accel leading force > 0)
+    lag_max_s: 0.25                   # [s] largest lag searched (cross-correlation)
+    lag_step_s: 0.01                  # [s] lag grid step
+    delay_time_constant_s: 10.0       # [s] forgetting time of the lag co-moments
+    initial_scale_n_per_mps2: 0.0     # [N/(m/s^2)] scale at start ("initial value", 2.2)
+    scale_time_constant_s: 120.0      # [s] slow scale adaptation ("long period", 2.2)
+    scale_prior_accel_std_mps2: 0.3   # [m/s^2] accel spread below which scale stays initial
+    update_period_s: 0.02             # [s] lag/scale update period (section 1.4.3 allows)
+
+change_detector_node:
+  ros__parameters:                    # change detection (section 1.4.5)
+    method: lrt                       # [-] lrt (eq. 1.12-1.13) | cusum
+    variance_mode: reference          # [-] reference: test the level; window: level+spread
+    threshold: 30.0                   # [-] likelihood-ratio threshold on Lambda (eq. 1.13)
+    test_window_s: 0.25               # [s] recent window of the MLE theta (eq. 1.13)
+    reference_time_constant_s: 5.0    # [s] forgetting time of the reference theta_r
+    min_reference_s: 1.0              # [s] reference length needed before a change fires
+    decorrelation_s: 0.05             # [s] spacing of effectively independent samples
+    min_sigma: 0.02                   # [-] floor of the standard deviation of mu
+    cusum_drift: 0.5                  # [sigma] CUSUM allowance per sample (method cusum)
+    cusum_threshold: 10.0             # [-] CUSUM alarm level (method cusum)
+    mu_threshold: 0.6                 # [-] enter low friction below this level
+    mu_threshold_off: 0.65            # [-] leave low friction above this level (hysteresis)
+    min_dwell_s: 1.0                  # [s] minimum time between decision switches

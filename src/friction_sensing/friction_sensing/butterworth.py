@@ -1,0 +1,60 @@
+"""Butterworth low-pass baseline filter (report section 1.4.1, Figure 1.5)."""
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.signal import butter, sosfilt, sosfilt_zi
+
+from friction_sensing.errors import ConfigError
+from friction_sensing.sample_quality import LastGoodHold, as_batch, good_samples
+from friction_sensing.validation import require_int, require_positive
+
+
+@dataclass(frozen=True)
+class ButterworthConfig:
+    """Order and cut-off of the low-pass; the report's baseline is 2nd order at 1 Hz."""
+
+    order: int = 2
+    cutoff_hz: float = 1.0
+
+    def __post_init__(self) -> None:
+        require_int('butterworth.order', self.order, minimum=1)
+        require_positive('butterworth.cutoff_hz', self.cutoff_hz)
+
+
+class ButterworthLowPass:
+    """Streaming Butterworth low-pass in second-order sections with carried state.
+
+    Bad samples (flagged, NaN, saturated) are replaced by the last good input before
+    filtering. The state is initialised to the steady state of the first good sample, so
+    there is no start-up transient; before it the output is 0.
+    """
+
+    def __init__(self, config: ButterworthConfig, sample_rate_hz: float) -> None:
+        nyquist = 0.5 * sample_rate_hz
+        if config.cutoff_hz >= nyquist:
+            raise ConfigError(
+                f'butterworth.cutoff_hz = {config.cutoff_hz} must be below the Nyquist '
+                f'frequency {nyquist} Hz'
+            )
+        self._sos = butter(config.order, config.cutoff_hz, fs=sample_rate_hz, output='sos')
+        self._zi: np.ndarray | None = None
+        self._hold = LastGoodHold()
+
+    def process(self, x: np.ndarray, good: np.ndarray | None = None) -> np.ndarray:
+        """Filter one batch; ``good`` optionally marks the usable samples."""
+        x = as_batch('x', x)
+        ok = good_samples(x, good)
+        held = self._hold.process(x, ok)
+        if x.shape[0] == 0:
+            return held
+        if self._zi is None:
+            if not ok.any():
+                return np.zeros_like(held)
+            first = int(np.argmax(ok))
+            self._zi = sosfilt_zi(self._sos) * held[first]
+            out = np.zeros_like(held)
+            out[first:], self._zi = sosfilt(self._sos, held[first:], zi=self._zi)
+            return out
+        out, self._zi = sosfilt(self._sos, held, zi=self._zi)
+        return out

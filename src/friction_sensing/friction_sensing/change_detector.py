@@ -1,0 +1,307 @@
+"""Change detection on the filtered friction coefficient (report section 1.4.5).
+
+Likelihood-ratio test (``method = "lrt"``, eq. 1.12-1.13). With the Gaussian model of
+eq. 1.12 the log-likelihood of the n samples of the recent test window, with sample mean
+ybar and (MLE) variance s^2, is L(mu, var) = -n/2 ln(2 pi var) - n (s^2 + (ybar - mu)^2)
+/ (2 var). The restricted parameter theta_r = (mu_r, var_r) is the reference level before
+the change: exponentially weighted mean and variance (time constant
+``reference_time_constant_s``) of the samples that precede the test window and follow
+the last change. The unrestricted MLE is theta = (ybar, var_r) with
+``variance_mode = "reference"`` (test on the level only: Lambda = n (ybar - mu_r)^2 /
+var_r), or theta = (ybar, s^2) with ``variance_mode = "window"`` (level and spread).
+Lambda = -2 (L(theta_r) - L(theta)) (eq. 1.13). The filtered signal is strongly
+autocorrelated, so n counts effectively independent samples: good samples in the window
+divided by ``decorrelation_s`` in samples. Variances are floored at ``min_sigma``^2.
+
+CUSUM (``method = "cusum"``): two-sided cumulative sums of
+(+-(y - mu_r) / sigma_r - ``cusum_drift``) per independent sample, reset at zero; a change
+is declared when one exceeds ``cusum_threshold``.
+
+A change fires only once the reference holds ``min_reference_s`` of good samples; then
+the reference restarts with the samples after the detection. The level used for the
+low-friction decision is the reference mean once it is established, before that the
+test-window mean. Low friction is entered when the level drops below ``mu_threshold``
+and left when it rises above ``mu_threshold_off`` (hysteresis); after a switch the
+decision is held at least ``min_dwell_s``. Invalid samples are skipped: they enter no
+statistic and cannot fire or switch anything.
+"""
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from friction_sensing.delay_line import DelayLine
+from friction_sensing.errors import ConfigError
+from friction_sensing.exponential_sums import ExponentialSum, forgetting_factor
+from friction_sensing.sample_quality import as_batch, good_samples
+from friction_sensing.sliding_sums import SlidingWindowSum
+from friction_sensing.validation import (
+    require_choice,
+    require_in_range,
+    require_non_negative,
+    require_positive,
+    seconds_to_samples,
+)
+
+METHODS = ('lrt', 'cusum')
+VARIANCE_MODES = ('reference', 'window')
+MIN_TEST_FILL = 0.5
+"""Share of good samples the test window needs before it can fire."""
+
+
+@dataclass(frozen=True)
+class ChangeDetectorConfig:
+    """Parameters of the change detector and the low-friction decision."""
+
+    method: str = 'lrt'
+    variance_mode: str = 'reference'
+    threshold: float = 30.0
+    test_window_s: float = 0.25
+    reference_time_constant_s: float = 5.0
+    min_reference_s: float = 1.0
+    decorrelation_s: float = 0.05
+    min_sigma: float = 0.02
+    cusum_drift: float = 0.5
+    cusum_threshold: float = 10.0
+    mu_threshold: float = 0.6
+    mu_threshold_off: float = 0.65
+    min_dwell_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        require_choice('change_detector.method', self.method, METHODS)
+        require_choice('change_detector.variance_mode', self.variance_mode, VARIANCE_MODES)
+        require_positive('change_detector.threshold', self.threshold)
+        require_positive('change_detector.test_window_s', self.test_window_s)
+        require_positive(
+            'change_detector.reference_time_constant_s', self.reference_time_constant_s
+        )
+        require_non_negative('change_detector.min_reference_s', self.min_reference_s)
+        require_positive('change_detector.decorrelation_s', self.decorrelation_s)
+        require_positive('change_detector.min_sigma', self.min_sigma)
+        require_non_negative('change_detector.cusum_drift', self.cusum_drift)
+        require_positive('change_detector.cusum_threshold', self.cusum_threshold)
+        on = require_in_range('change_detector.mu_threshold', self.mu_threshold, 0.0, 1.0)
+        off = require_in_range('change_detector.mu_threshold_off', self.mu_threshold_off, 0.0, 1.0)
+        if off < on:
+            raise ConfigError(
+                f'change_detector.mu_threshold_off = {off} must be >= mu_threshold = {on}'
+            )
+        require_non_negative('change_detector.min_dwell_s', self.min_dwell_s)
+
+
+@dataclass(frozen=True)
+class ChangeEvent:
+    """A detected change of the friction level."""
+
+    index: int
+    """Absolute sample index (0 = first sample processed) of the detection."""
+    mu_before: float
+    mu_after: float
+    statistic: float
+    threshold: float
+    method: str
+
+
+class DetectorOutput(NamedTuple):
+    """Per-sample detector output and the changes detected in the batch."""
+
+    low_friction: np.ndarray
+    statistic: np.ndarray
+    level: np.ndarray
+    events: list[ChangeEvent]
+
+
+def gaussian_log_likelihood(
+    count: np.ndarray,
+    sample_mean: np.ndarray,
+    sample_variance: np.ndarray,
+    mean: np.ndarray,
+    variance: np.ndarray,
+) -> np.ndarray:
+    """Gaussian log-likelihood (log of eq. 1.12) of ``count`` samples with the given
+    sample mean and MLE variance, under the parameters (mean, variance)."""
+    spread = sample_variance + (sample_mean - mean) ** 2
+    return -0.5 * count * (np.log(2.0 * np.pi * variance) + spread / variance)
+
+
+class ChangeDetector:
+    """Streaming LRT / CUSUM change detector with hysteresis decision (section 1.4.5)."""
+
+    def __init__(self, config: ChangeDetectorConfig, sample_rate_hz: float) -> None:
+        self._config = config
+        self._window = seconds_to_samples(
+            'change_detector.test_window_s', config.test_window_s, sample_rate_hz, 2
+        )
+        self._min_reference = seconds_to_samples(
+            'change_detector.min_reference_s', config.min_reference_s, sample_rate_hz, 0
+        )
+        self._decorrelation = config.decorrelation_s * sample_rate_hz
+        self._dwell = seconds_to_samples(
+            'change_detector.min_dwell_s', config.min_dwell_s, sample_rate_hz, 0
+        )
+        self._threshold = config.threshold if config.method == 'lrt' else config.cusum_threshold
+        self._test = SlidingWindowSum(self._window, 3, 'rect')
+        self._delay = DelayLine(self._window, (3,))
+        self._reference = ExponentialSum(
+            forgetting_factor(config.reference_time_constant_s, sample_rate_hz), 3
+        )
+        self._reference_count = 0.0
+        self._skip_until = 0
+        self._cusum = np.zeros(2)
+        self._low = False
+        self._last_switch: int | None = None
+        self._index = 0
+
+    def process(self, mu: np.ndarray, valid: np.ndarray | None = None) -> DetectorOutput:
+        """Run the detector on one batch of filtered mu; ``valid`` marks usable samples."""
+        y = as_batch('mu', mu)
+        n = y.shape[0]
+        v = good_samples(y, valid)
+        yv = np.where(v, y, 0.0)
+        channels = np.stack((v.astype(np.float64), yv, yv * yv))
+        test = self._test.process(channels)
+        delayed = self._delay.process(channels, (self._window,))[0]
+        count = test[0]
+        has_test = (count >= MIN_TEST_FILL * self._window) & v
+        safe_count = np.maximum(count, 1.0)
+        test_mean = test[1] / safe_count
+        test_variance = np.maximum(test[2] / safe_count - test_mean**2, 0.0)
+        ctx = _Batch(y, v, delayed, has_test, test_mean, test_variance, count)
+        statistic = np.zeros(n)
+        level = np.full(n, np.nan)
+        events: list[ChangeEvent] = []
+        pos = 0
+        while pos < n:
+            fired = self._segment(pos, ctx, statistic, level)
+            if fired is None:
+                break
+            k, mu_before = fired
+            events.append(
+                ChangeEvent(
+                    self._index + k,
+                    mu_before,
+                    float(test_mean[k]),
+                    float(statistic[k]),
+                    self._threshold,
+                    self._config.method,
+                )
+            )
+            self._reference.restart()
+            self._reference_count = 0.0
+            self._skip_until = self._index + k + 1 + self._window
+            self._cusum = np.zeros(2)
+            pos = k + 1
+        low = self._decide(level, v)
+        self._index += n
+        return DetectorOutput(low, statistic, level, events)
+
+    def _segment(
+        self, pos: int, ctx: '_Batch', statistic: np.ndarray, level: np.ndarray
+    ) -> tuple[int, float] | None:
+        """Evaluate samples pos.. with the current reference; stop at the first change.
+
+        Fills ``statistic`` and ``level`` and returns (index, reference mean) of the
+        change, or None when the batch ends without one.
+        """
+        cfg = self._config
+        time = self._index + np.arange(pos, ctx.y.shape[0])
+        inputs = np.where(time >= self._skip_until, ctx.delayed[:, pos:], 0.0)
+        sums = self._reference.process(inputs)
+        ref_count = self._reference_count + np.cumsum(inputs[0])
+        weight = np.where(sums[0] > 0.0, sums[0], 1.0)
+        ref_mean = sums[1] / weight
+        ref_variance = np.maximum(sums[2] / weight - ref_mean**2, cfg.min_sigma**2)
+        established = ref_count >= max(self._min_reference, 1)
+        has_test = ctx.has_test[pos:]
+        test_mean = ctx.test_mean[pos:]
+        if cfg.method == 'lrt':
+            armed = established & has_test
+            stat = self._likelihood_ratio(
+                ctx.count[pos:], test_mean, ctx.test_variance[pos:], ref_mean, ref_variance
+            )
+            stat = np.where(armed, stat, 0.0)
+            cusum = None
+        else:
+            armed = established & ctx.v[pos:]
+            deviation = (ctx.y[pos:] - ref_mean) / np.sqrt(ref_variance)
+            cusum = self._cusum_sums(np.where(armed, deviation, 0.0), armed)
+            stat = cusum.max(axis=0)
+        fire = armed & (stat > self._threshold)
+        stop = int(np.argmax(fire)) if fire.any() else fire.shape[0] - 1
+        done = slice(pos, pos + stop + 1)
+        statistic[done] = stat[: stop + 1]
+        current = np.where(established, ref_mean, np.where(has_test, test_mean, np.nan))
+        level[done] = current[: stop + 1]
+        if fire.any():
+            return pos + stop, float(ref_mean[stop])
+        self._reference_count = float(ref_count[-1])
+        if cusum is not None:
+            self._cusum = cusum[:, -1].copy()
+        return None
+
+    def _cusum_sums(self, deviation: np.ndarray, active: np.ndarray) -> np.ndarray:
+        """Upper and lower CUSUM g = max(0, g + step) per sample, in closed form:
+        g[n] = S[n] - min(0, min_k<=n S[k]) with S the running sum of steps from g."""
+        drift = self._config.cusum_drift
+        steps = np.stack((deviation - drift, -deviation - drift)) / self._decorrelation
+        steps = np.where(active, steps, 0.0)
+        totals = self._cusum[:, None] + np.cumsum(steps, axis=1)
+        return totals - np.minimum(np.minimum.accumulate(totals, axis=1), 0.0)
+
+    def _decide(self, level: np.ndarray, valid: np.ndarray) -> np.ndarray:
+        """Low-friction decision with hysteresis and minimum dwell."""
+        cfg = self._config
+        n = level.shape[0]
+        low = np.empty(n, dtype=bool)
+        usable = valid & np.isfinite(level)
+        time = self._index + np.arange(n)
+        pos = 0
+        while pos < n:
+            if self._low:
+                wanted = level[pos:] > cfg.mu_threshold_off
+            else:
+                wanted = level[pos:] < cfg.mu_threshold
+            switch = wanted & usable[pos:]
+            if self._last_switch is not None:
+                switch &= time[pos:] - self._last_switch >= self._dwell
+            if not switch.any():
+                low[pos:] = self._low
+                break
+            k = pos + int(np.argmax(switch))
+            low[pos:k] = self._low
+            self._low = not self._low
+            self._last_switch = int(time[k])
+            low[k] = self._low
+            pos = k + 1
+        return low
+
+    def _likelihood_ratio(
+        self,
+        count: np.ndarray,
+        mean: np.ndarray,
+        variance: np.ndarray,
+        ref_mean: np.ndarray,
+        ref_variance: np.ndarray,
+    ) -> np.ndarray:
+        """Lambda of eq. 1.13 per sample."""
+        effective = count / self._decorrelation
+        if self._config.variance_mode == 'window':
+            free_variance = np.maximum(variance, self._config.min_sigma**2)
+        else:
+            free_variance = ref_variance
+        restricted = gaussian_log_likelihood(effective, mean, variance, ref_mean, ref_variance)
+        free = gaussian_log_likelihood(effective, mean, variance, mean, free_variance)
+        return -2.0 * (restricted - free)
+
+
+class _Batch(NamedTuple):
+    """Per-batch arrays shared by the detector's segments."""
+
+    y: np.ndarray
+    v: np.ndarray
+    delayed: np.ndarray
+    has_test: np.ndarray
+    test_mean: np.ndarray
+    test_variance: np.ndarray
+    count: np.ndarray

@@ -1,0 +1,198 @@
+"""Steering compensation with the lateral accelerometer (report section 2.2, Figure 2.2).
+
+Force and lateral acceleration are low-pass filtered (Butterworth). Their delay is the
+lag d in a configurable range that maximises |C(d)|, the correlation coefficient of the
+LPF force and the LPF acceleration delayed by d, from exponentially forgetting
+co-moments (time constant ``delay_time_constant_s``), as in eq. 1.9-1.10 of the
+accelerometer aided filter. The compensated force is the raw force minus
+s * LPF acceleration delayed by d. The scale s [N/(m/s^2)] starts at ``initial_scale``
+and adapts slowly: s = (f Cov_L + s0 a0^2) / (f Var_L + a0^2), with Cov_L, Var_L the
+co-moments at lag d over ``scale_time_constant_s``, f = 1 - exp(-t / tau) the share of a
+time constant seen so far and a0 = ``scale_prior_accel_std_mps2``, so s starts at s0,
+stays near it while the truck drives straight and follows the regression coefficient
+once the acceleration varies much more than a0.
+
+The lag and the scale are updated every ``update_period_s`` (at absolute sample indices
+that are multiples of the period, from co-moments of those samples) and held in
+between, which the report allows (section 1.4.3: the delay may be updated less often).
+
+A positive lag means the acceleration leads the force. Negative lags need future
+acceleration samples: the output is then delayed by D = max(0, -lag_min) samples, and so
+is the returned good mask. Bad force samples are held at the last good value (and stay
+marked bad in the mask); bad acceleration samples are held inside the low-pass filter.
+"""
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from friction_sensing.butterworth import ButterworthConfig, ButterworthLowPass
+from friction_sensing.delay_line import DelayLine
+from friction_sensing.errors import ConfigError
+from friction_sensing.exponential_sums import ExponentialSum, forgetting_factor
+from friction_sensing.sample_quality import LastGoodHold, as_batch, good_samples
+from friction_sensing.validation import (
+    require_int,
+    require_non_negative,
+    require_number,
+    require_positive,
+    seconds_to_samples,
+)
+
+
+@dataclass(frozen=True)
+class SteeringCompensationConfig:
+    """Parameters of the steering compensation; durations in s."""
+
+    enabled: bool = True
+    lpf_order: int = 2
+    lpf_cutoff_hz: float = 4.0
+    lag_min_s: float = 0.0
+    lag_max_s: float = 0.25
+    lag_step_s: float = 0.01
+    delay_time_constant_s: float = 10.0
+    initial_scale_n_per_mps2: float = 0.0
+    scale_time_constant_s: float = 120.0
+    scale_prior_accel_std_mps2: float = 0.3
+    update_period_s: float = 0.02
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.enabled, bool):
+            raise ConfigError(f'steering.enabled must be a bool, got {self.enabled!r}')
+        require_int('steering.lpf_order', self.lpf_order, minimum=1)
+        require_positive('steering.lpf_cutoff_hz', self.lpf_cutoff_hz)
+        low = require_number('steering.lag_min_s', self.lag_min_s)
+        high = require_number('steering.lag_max_s', self.lag_max_s)
+        if high < low:
+            raise ConfigError(f'steering.lag_max_s = {high} is below lag_min_s = {low}')
+        require_positive('steering.lag_step_s', self.lag_step_s)
+        require_positive('steering.delay_time_constant_s', self.delay_time_constant_s)
+        require_number('steering.initial_scale_n_per_mps2', self.initial_scale_n_per_mps2)
+        require_positive('steering.scale_time_constant_s', self.scale_time_constant_s)
+        require_non_negative(
+            'steering.scale_prior_accel_std_mps2', self.scale_prior_accel_std_mps2
+        )
+        require_positive('steering.update_period_s', self.update_period_s)
+
+    def lags_samples(self, sample_rate_hz: float) -> np.ndarray:
+        """Candidate lags in samples (rounded, duplicates removed, ascending)."""
+        step = max(1, round(self.lag_step_s * sample_rate_hz))
+        low = round(self.lag_min_s * sample_rate_hz)
+        high = round(self.lag_max_s * sample_rate_hz)
+        return np.unique(np.append(np.arange(low, high + 1, step), high))
+
+
+class SteeringOutput(NamedTuple):
+    """Per-sample output of the steering compensation."""
+
+    force_n: np.ndarray
+    good: np.ndarray
+    lag_samples: np.ndarray
+    scale: np.ndarray
+
+
+class SteeringCompensator:
+    """Streaming steering compensation of the lateral force (section 2.2)."""
+
+    def __init__(self, config: SteeringCompensationConfig, sample_rate_hz: float) -> None:
+        self._config = config
+        lpf = ButterworthConfig(order=config.lpf_order, cutoff_hz=config.lpf_cutoff_hz)
+        self._force_lpf = ButterworthLowPass(lpf, sample_rate_hz)
+        self._accel_lpf = ButterworthLowPass(lpf, sample_rate_hz)
+        self._lags = config.lags_samples(sample_rate_hz)
+        self.output_delay = max(0, -int(self._lags[0]))
+        self._taps = self._lags + self.output_delay
+        self._period = seconds_to_samples(
+            'steering.update_period_s', config.update_period_s, sample_rate_hz
+        )
+        self._force_delay = DelayLine(self.output_delay, (3,), fill_with_first=True)
+        self._accel_delay = DelayLine(int(self._taps[-1]), fill_with_first=True)
+        channels = 2 + 3 * len(self._lags)
+        update_rate_hz = sample_rate_hz / self._period
+        self._short = ExponentialSum(
+            forgetting_factor(config.delay_time_constant_s, update_rate_hz), channels
+        )
+        self._long = ExponentialSum(
+            forgetting_factor(config.scale_time_constant_s, update_rate_hz), channels
+        )
+        self._raw_hold = LastGoodHold()
+        self._lag_hold = LastGoodHold()
+        self._scale_hold = LastGoodHold(config.initial_scale_n_per_mps2)
+        self._centre: tuple[float, float] | None = None
+        self._index = 0
+
+    def process(
+        self,
+        force: np.ndarray,
+        lateral_accel: np.ndarray,
+        force_good: np.ndarray | None = None,
+        accel_good: np.ndarray | None = None,
+    ) -> SteeringOutput:
+        """Compensate one batch of lateral force [N] with lateral acceleration [m/s^2]."""
+        force = as_batch('force', force)
+        lateral_accel = as_batch('lateral_accel', lateral_accel, force.shape[0])
+        n = force.shape[0]
+        ok = good_samples(force, force_good)
+        force_lpf = self._force_lpf.process(force, ok)
+        accel_lpf = self._accel_lpf.process(lateral_accel, accel_good)
+        raw = self._raw_hold.process(force, ok)
+        delayed = self._force_delay.process(
+            np.stack((raw, force_lpf, ok.astype(np.float64))), (self.output_delay,)
+        )[0]
+        updates = np.flatnonzero((self._index + np.arange(n)) % self._period == 0)
+        lag_index = np.full(n, np.nan)
+        scale = np.full(n, np.nan)
+        if updates.size:
+            lag_index[updates], scale[updates] = self._update(
+                delayed[1, updates],
+                self._accel_delay.read(accel_lpf, self._taps[:, None], updates),
+            )
+        is_update = np.isfinite(scale)
+        lag_index = self._lag_hold.process(lag_index, is_update).astype(np.intp)
+        scale = self._scale_hold.process(scale, is_update)
+        accel = self._accel_delay.read(accel_lpf, self._taps[lag_index])
+        self._accel_delay.store(accel_lpf)
+        self._index += n
+        return SteeringOutput(
+            delayed[0] - scale * accel, delayed[2] > 0.5, self._lags[lag_index], scale
+        )
+
+    def _update(self, force_lpf: np.ndarray, accel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Lag index and scale at the update samples from the co-moments (eq. 1.9-1.10)."""
+        if self._centre is None:
+            self._centre = (float(force_lpf[0]), float(accel[0, 0]))
+        f = force_lpf - self._centre[0]
+        a = accel - self._centre[1]
+        channels = np.concatenate((np.stack((np.ones(f.shape[0]), f)), a, a * a, f * a))
+        k = len(self._lags)
+        short_cov, short_var = _co_moments(self._short.process(channels), k)
+        long_sums = self._long.process(channels)
+        long_cov, long_var = _co_moments(long_sums, k)
+        # Weight of the data against the prior: share of a full time constant seen so far.
+        fill = long_sums[0] * (1.0 - self._long.factor)
+        positive = short_var > 0.0
+        score = np.where(
+            positive, np.abs(short_cov) / np.sqrt(np.where(positive, short_var, 1.0)), 0.0
+        )
+        best = np.argmax(score, axis=0)[None, :]
+        prior = self._config.scale_prior_accel_std_mps2**2
+        cov = fill * np.take_along_axis(long_cov, best, 0)[0]
+        denominator = fill * np.take_along_axis(long_var, best, 0)[0] + prior
+        s0 = self._config.initial_scale_n_per_mps2
+        scale = np.where(
+            denominator > 0.0,
+            (cov + s0 * prior) / np.where(denominator > 0.0, denominator, 1.0),
+            s0,
+        )
+        return best[0].astype(np.float64), scale
+
+
+def _co_moments(sums: np.ndarray, lags: int) -> tuple[np.ndarray, np.ndarray]:
+    """Covariance of force and delayed acceleration and variance of the latter, per lag."""
+    weight = sums[0]
+    f_mean = sums[1] / weight
+    a_mean = sums[2 : 2 + lags] / weight
+    variance = np.maximum(sums[2 + lags : 2 + 2 * lags] / weight - a_mean * a_mean, 0.0)
+    covariance = sums[2 + 2 * lags :] / weight - f_mean * a_mean
+    return covariance, variance

@@ -1,0 +1,67 @@
+"""Small checks used by the configuration dataclasses; each raises ConfigError."""
+
+from collections.abc import Iterable
+import math
+
+from friction_sensing.errors import ConfigError
+
+
+def require_number(name: str, value: object) -> float:
+    """Return ``value`` as float if it is a finite real number (bool is rejected)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f'{name} must be a number, got {value!r}')
+    if not math.isfinite(value):
+        raise ConfigError(f'{name} must be finite, got {value!r}')
+    return float(value)
+
+
+def require_int(name: str, value: object, minimum: int | None = None) -> int:
+    """Return ``value`` if it is an int (bool rejected), optionally at least ``minimum``."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ConfigError(f'{name} must be an integer, got {value!r}')
+    if minimum is not None and value < minimum:
+        raise ConfigError(f'{name} must be >= {minimum}, got {value}')
+    return value
+
+
+def require_positive(name: str, value: object) -> float:
+    """Return ``value`` if it is a finite number > 0."""
+    number = require_number(name, value)
+    if number <= 0.0:
+        raise ConfigError(f'{name} must be > 0, got {value!r}')
+    return number
+
+
+def require_non_negative(name: str, value: object) -> float:
+    """Return ``value`` if it is a finite number >= 0."""
+    number = require_number(name, value)
+    if number < 0.0:
+        raise ConfigError(f'{name} must be >= 0, got {value!r}')
+    return number
+
+
+def require_in_range(name: str, value: object, low: float, high: float) -> float:
+    """Return ``value`` if it is a finite number in the closed interval [low, high]."""
+    number = require_number(name, value)
+    if not low <= number <= high:
+        raise ConfigError(f'{name} must be in [{low}, {high}], got {value!r}')
+    return number
+
+
+def require_choice(name: str, value: object, choices: Iterable[str]) -> str:
+    """Return ``value`` if it is one of ``choices``."""
+    allowed = tuple(choices)
+    if value not in allowed:
+        raise ConfigError(f'unknown {name} {value!r}; expected one of {", ".join(allowed)}')
+    return str(value)
+
+
+def seconds_to_samples(name: str, seconds: float, sample_rate_hz: float, minimum: int = 1) -> int:
+    """Convert a duration to a whole number of samples (rounded), at least ``minimum``."""
+    samples = round(seconds * sample_rate_hz)
+    if samples < minimum:
+        raise ConfigError(
+            f'{name} = {seconds} s is {samples} samples at {sample_rate_hz} Hz; '
+            f'at least {minimum} needed'
+        )
+    return samples

@@ -1,0 +1,170 @@
+"""Change detector (section 1.4.5, eq. 1.12-1.13) and the low-friction decision."""
+
+from dataclasses import replace
+
+from friction_sensing.change_detector import (
+    ChangeDetector,
+    ChangeDetectorConfig,
+    gaussian_log_likelihood,
+)
+from friction_sensing.errors import ConfigError
+from friction_sensing.hann_mean import MovingStats
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
+from scipy.stats import norm
+
+FS = 400.0
+
+
+def filtered_mu(levels_and_seconds, seed, noise=0.05):
+    """Piecewise constant mu with white noise, smoothed like a filter output."""
+    rng = np.random.default_rng(seed)
+    mu = np.concatenate([np.full(int(s * FS), level) for level, s in levels_and_seconds])
+    return MovingStats(100).process(mu + noise * rng.standard_normal(mu.size)).mean
+
+
+def test_log_likelihood_matches_scipy_gaussian():
+    y = np.random.default_rng(0).normal(0.7, 0.1, 50)
+    expected = norm.logpdf(y, 0.65, 0.12).sum()
+    got = gaussian_log_likelihood(np.float64(y.size), y.mean(), y.var(), 0.65, 0.12**2)
+    assert got == pytest.approx(expected, rel=1e-12)
+
+
+@pytest.mark.parametrize('method', ['lrt', 'cusum'])
+def test_fires_once_on_a_step(method):
+    mu = filtered_mu([(0.8, 30.0), (0.3, 30.0)], seed=1)
+    out = ChangeDetector(ChangeDetectorConfig(method=method), FS).process(mu)
+    assert len(out.events) == 1
+    event = out.events[0]
+    # The 100-sample smoothing alone needs 125 ms to pass half of the step.
+    assert 0 <= event.index - 30 * FS <= 0.15 * FS
+    assert event.mu_before == pytest.approx(0.8, abs=0.01)
+    assert event.mu_after < event.mu_before
+    assert event.statistic > event.threshold
+    assert event.method == method
+    # Decision: low friction from the post-change level, within 300 ms.
+    switch = np.flatnonzero(np.diff(out.low_friction.astype(int)))
+    assert switch.size == 1
+    assert 0 < switch[0] - 30 * FS <= 0.3 * FS
+    assert np.all(out.low_friction[int(31 * FS) :])
+    assert out.level[-1] == pytest.approx(0.3, abs=0.01)
+
+
+@pytest.mark.parametrize('method', ['lrt', 'cusum'])
+def test_silent_on_stationary_noise(method):
+    mu = filtered_mu([(0.8, 600.0)], seed=2)
+    out = ChangeDetector(ChangeDetectorConfig(method=method), FS).process(mu)
+    assert out.events == []
+    assert not out.low_friction.any()
+
+
+def test_lrt_statistic_is_small_on_stationary_noise():
+    mu = filtered_mu([(0.8, 600.0)], seed=3)
+    out = ChangeDetector(ChangeDetectorConfig(), FS).process(mu)
+    assert out.events == []
+    assert out.statistic.max() < ChangeDetectorConfig().threshold / 2
+
+
+def test_window_variance_mode_reacts_to_a_spread_change():
+    # Same level, spread 0.02 -> 0.07: only the "window" mode (theta with the window's
+    # own MLE variance) sees a change.
+    mu = filtered_mu([(0.8, 20.0)], seed=4, noise=0.02)
+    rng = np.random.default_rng(5)
+    mu = np.r_[mu, 0.8 + 0.07 * rng.standard_normal(int(5 * FS))]
+    reference = ChangeDetector(ChangeDetectorConfig(), FS).process(mu)
+    window = ChangeDetector(ChangeDetectorConfig(variance_mode='window'), FS).process(mu)
+    assert reference.events == []
+    assert len(window.events) >= 1
+    assert 0 <= window.events[0].index - 20 * FS <= 0.25 * FS
+
+
+def test_hysteresis_keeps_decision_between_thresholds():
+    # Low at 0.3, then 0.62 (between 0.6 on and 0.65 off): stays low; 0.8 releases it.
+    mu = filtered_mu([(0.8, 10.0), (0.3, 10.0), (0.62, 10.0), (0.8, 10.0)], seed=6, noise=0.005)
+    out = ChangeDetector(ChangeDetectorConfig(), FS).process(mu)
+    assert len(out.events) == 3
+    assert out.low_friction[int(19 * FS) : int(30 * FS)].all()
+    assert not out.low_friction[int(31 * FS) :].any()
+    assert np.count_nonzero(np.diff(out.low_friction.astype(int))) == 2
+
+
+def test_minimum_dwell_separates_switches():
+    mu = filtered_mu([(0.8, 10.0), (0.3, 0.5), (0.8, 10.0)], seed=7, noise=0.005)
+    config = ChangeDetectorConfig(min_dwell_s=2.0, min_reference_s=0.2)
+    out = ChangeDetector(config, FS).process(mu)
+    switches = np.flatnonzero(np.diff(out.low_friction.astype(int)))
+    assert switches.size == 2
+    assert switches[1] - switches[0] == pytest.approx(2.0 * FS, abs=1)
+
+
+def test_invalid_samples_are_skipped():
+    mu = filtered_mu([(0.8, 20.0)], seed=8)
+    valid = np.ones(mu.size, bool)
+    valid[4000:6000] = False
+    corrupted = mu.copy()
+    corrupted[4000:5000] = 0.05  # garbage while invalid
+    corrupted[5000:6000] = np.nan
+    out = ChangeDetector(ChangeDetectorConfig(), FS).process(corrupted, valid)
+    assert out.events == []
+    assert not out.low_friction.any()
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    cuts=st.lists(st.integers(0, 8000), max_size=10).map(sorted),
+    method=st.sampled_from(['lrt', 'cusum']),
+)
+def test_batch_split_invariance(cuts, method):
+    mu = filtered_mu([(0.8, 6.0), (0.3, 4.0), (0.9, 10.0)], seed=9)[:8000]
+    valid = np.ones(mu.size, bool)
+    valid[3000:3100] = False
+    config = ChangeDetectorConfig(method=method, min_dwell_s=0.5, min_reference_s=0.5)
+    whole = ChangeDetector(config, FS).process(mu, valid)
+    stage = ChangeDetector(config, FS)
+    parts = [
+        stage.process(m, v) for m, v in zip(np.split(mu, cuts), np.split(valid, cuts), strict=True)
+    ]
+    np.testing.assert_array_equal(
+        np.concatenate([p.low_friction for p in parts]), whole.low_friction
+    )
+    for name in ('statistic', 'level'):
+        joined = np.concatenate([getattr(p, name) for p in parts])
+        field = getattr(whole, name)
+        np.testing.assert_allclose(joined, field, rtol=1e-9, atol=1e-12)
+    events = [e for p in parts for e in p.events]
+    assert [e.index for e in events] == [e.index for e in whole.events]
+    assert len(whole.events) == 2
+    for a, b in zip(events, whole.events, strict=True):
+        assert a.mu_after == pytest.approx(b.mu_after, rel=1e-9)
+        assert a.statistic == pytest.approx(b.statistic, rel=1e-9)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=1, max_size=200),
+    st.sampled_from(['lrt', 'cusum']),
+)
+def test_outputs_are_finite_for_any_input(values, method):
+    config = ChangeDetectorConfig(method=method, min_reference_s=0.01)
+    out = ChangeDetector(config, FS).process(np.array(values))
+    assert np.all(np.isfinite(out.statistic))
+    for event in out.events:
+        assert np.isfinite([event.mu_before, event.mu_after, event.statistic]).all()
+
+
+@pytest.mark.parametrize(
+    ('kwargs', 'message'),
+    [
+        ({'mu_threshold': 1.5}, r'mu_threshold must be in \[0.0, 1.0\]'),
+        ({'mu_threshold_off': -0.1}, 'mu_threshold_off'),
+        ({'mu_threshold': 0.7, 'mu_threshold_off': 0.6}, 'must be >= mu_threshold'),
+        ({'method': 'glr'}, "unknown change_detector.method 'glr'"),
+        ({'test_window_s': -0.25}, 'test_window_s'),
+        ({'threshold': 0.0}, 'threshold'),
+    ],
+)
+def test_config_validation(kwargs, message):
+    with pytest.raises(ConfigError, match=message):
+        replace(ChangeDetectorConfig(), **kwargs)

@@ -1,0 +1,115 @@
+"""Steering compensation with the lateral accelerometer (section 2.2)."""
+
+from friction_sensing.errors import ConfigError
+from friction_sensing.steering_compensation import (
+    SteeringCompensationConfig,
+    SteeringCompensator,
+)
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
+from scipy.signal import butter, sosfilt
+
+FS = 400.0
+
+
+def steering_run(seconds, lag, scale, seed, steer_std=1.5):
+    """Force = level + noise + scale * a(t - lag); a = steering lateral acceleration."""
+    rng = np.random.default_rng(seed)
+    n = int(seconds * FS)
+    sos = butter(2, [0.05, 0.5], btype='band', fs=FS, output='sos')
+    steer = sosfilt(sos, rng.standard_normal(n + 800))
+    steer *= steer_std / steer.std()
+    accel = steer[400 : n + 400] + 0.3 * rng.standard_normal(n)
+    injected = scale * steer[400 - lag : n + 400 - lag]
+    noise = 50.0 * rng.standard_normal(n)
+    return 1200.0 + injected + noise, accel, injected, noise
+
+
+def test_removes_an_injected_scaled_and_delayed_acceleration_component():
+    force, accel, injected, noise = steering_run(240.0, 40, 80.0, seed=1)
+    out = SteeringCompensator(SteeringCompensationConfig(), FS).process(force, accel)
+    settled = slice(int(60 * FS), None)
+    residual = out.force_n - 1200.0 - noise
+    assert residual[settled].std() < 0.25 * injected[settled].std()
+    assert np.mean(out.lag_samples[settled] == 40) > 0.9
+    # The prior (0.3 m/s^2 against 1.5 m/s^2) shrinks the scale by about 4 %.
+    assert np.median(out.scale[settled]) == pytest.approx(80.0 * 2.25 / 2.34, rel=0.03)
+
+
+def test_negative_lags_delay_the_output():
+    force, accel, injected, noise = steering_run(120.0, -20, 60.0, seed=2)
+    config = SteeringCompensationConfig(lag_min_s=-0.1, lag_max_s=0.1)
+    compensator = SteeringCompensator(config, FS)
+    out = compensator.process(force, accel)
+    assert compensator.output_delay == 40
+    settled = slice(int(40 * FS), None)
+    assert np.mean(out.lag_samples[settled] == -20) > 0.9
+    residual = out.force_n[40:] - 1200.0 - noise[:-40]
+    assert residual[int(40 * FS) :].std() < 0.25 * injected.std()
+
+
+def test_scale_stays_at_initial_value_when_driving_straight():
+    force, accel, _, _ = steering_run(60.0, 0, 0.0, seed=3, steer_std=0.01)
+    config = SteeringCompensationConfig(initial_scale_n_per_mps2=25.0)
+    out = SteeringCompensator(config, FS).process(force, accel)
+    assert np.all(np.abs(out.scale - 25.0) < 1.0)
+
+
+def test_bad_force_samples_are_held_and_reported_bad():
+    force, accel, _, _ = steering_run(20.0, 10, 50.0, seed=4)
+    flags = np.zeros(force.size, bool)
+    flags[2000:2100] = True
+    force[2000:2050] = np.nan
+    accel[2050:2100] = np.inf
+    out = SteeringCompensator(SteeringCompensationConfig(), FS).process(
+        force, accel, ~flags, ~flags
+    )
+    assert np.all(np.isfinite(out.force_n))
+    np.testing.assert_array_equal(out.good, ~flags)
+    assert np.all(np.abs(out.force_n - 1200.0) < 400.0)
+
+
+@settings(max_examples=25, deadline=None)
+@given(cuts=st.lists(st.integers(0, 3000), max_size=10).map(sorted))
+def test_batch_split_invariance(cuts):
+    force, accel, _, _ = steering_run(7.5, 12, 70.0, seed=5)
+    force[100] = np.nan
+    config = SteeringCompensationConfig(lag_min_s=-0.02, delay_time_constant_s=1.0)
+    whole = SteeringCompensator(config, FS).process(force, accel)
+    stage = SteeringCompensator(config, FS)
+    parts = [
+        stage.process(f, a)
+        for f, a in zip(np.split(force, cuts), np.split(accel, cuts), strict=True)
+    ]
+    for k, field in enumerate(whole):
+        joined = np.concatenate([p[k] for p in parts])
+        np.testing.assert_allclose(joined, field, rtol=1e-9, atol=1e-9 * np.abs(field).max())
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.lists(
+        st.tuples(st.floats(-1e300, 1e300), st.floats(-1e300, 1e300)), min_size=1, max_size=150
+    )
+)
+def test_output_is_finite_for_any_finite_input(pairs):
+    force, accel = np.array(pairs).T
+    out = SteeringCompensator(SteeringCompensationConfig(), FS).process(force, accel)
+    assert np.all(np.isfinite(out.force_n))
+    assert np.all(np.isfinite(out.scale))
+
+
+@pytest.mark.parametrize(
+    ('kwargs', 'message'),
+    [
+        ({'lag_min_s': 0.3, 'lag_max_s': 0.1}, 'lag_max_s'),
+        ({'lag_step_s': 0.0}, 'lag_step_s'),
+        ({'scale_time_constant_s': -1.0}, 'scale_time_constant_s'),
+        ({'enabled': 'yes'}, 'enabled'),
+    ],
+)
+def test_config_validation(kwargs, message):
+    with pytest.raises(ConfigError, match=message):
+        SteeringCompensationConfig(**kwargs)

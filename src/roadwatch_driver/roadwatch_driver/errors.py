@@ -1,0 +1,33 @@
+"""Exceptions raised by the RoadWatch driver library (report §3.1)."""
+
+
+class RoadWatchError(Exception):
+    """Base class of every error raised by this package."""
+
+
+class UnitError(RoadWatchError, ValueError):
+    """An unknown unit name was given."""
+
+
+class LayoutError(RoadWatchError, ValueError):
+    """A frame layout (dict, YAML or ROS parameters) is invalid."""
+
+
+class EncodeError(RoadWatchError, ValueError):
+    """A value cannot be represented in the frame layout's hex digits."""
+
+
+class ConfigError(RoadWatchError, ValueError):
+    """A numeric setting (timeout, rate, ratio, baud rate...) is invalid."""
+
+
+class SerialLinkError(RoadWatchError):
+    """The serial port could not be opened."""
+
+
+class PortNotFoundError(SerialLinkError):
+    """The serial device node does not exist."""
+
+
+class SimulatorError(RoadWatchError):
+    """The RoadWatch simulator was used in a way it does not support."""

@@ -1,0 +1,49 @@
+"""Freshness of the last RoadWatch reading (report §3.1, §3.2).
+
+The applicator decision of report §3.2 must not act on a pavement temperature that has
+stopped arriving; a reading older than ``timeout_s`` is invalid.
+"""
+
+import math
+
+from .errors import ConfigError
+
+
+class FreshnessTracker:
+    """Tracks the newest receive time and answers "is the last reading still valid?".
+
+    Times are seconds on one monotonic clock. A reading whose age exceeds ``timeout_s`` is
+    stale; an age of exactly ``timeout_s`` is still fresh. Out-of-order stamps never move
+    the newest time backwards, and a clock reading before it gives a silence of 0.
+    """
+
+    def __init__(self, timeout_s: float) -> None:
+        if isinstance(timeout_s, bool) or not isinstance(timeout_s, (int, float)) \
+                or not math.isfinite(timeout_s) or timeout_s <= 0.0:
+            raise ConfigError(f"timeout_s must be a finite number > 0, got {timeout_s!r}")
+        self.timeout_s = float(timeout_s)
+        self._last_time_s: float | None = None
+
+    @property
+    def last_time_s(self) -> float | None:
+        """Receive time of the newest reading, or ``None`` before the first one."""
+        return self._last_time_s
+
+    def update(self, receive_time_s: float) -> None:
+        """Record a reading received at ``receive_time_s``."""
+        if self._last_time_s is None or receive_time_s > self._last_time_s:
+            self._last_time_s = float(receive_time_s)
+
+    def reset(self) -> None:
+        """Forget every reading (e.g. after the sensor configuration changed)."""
+        self._last_time_s = None
+
+    def silence_s(self, now_s: float) -> float:
+        """Seconds since the newest reading; ``inf`` if none was ever received."""
+        if self._last_time_s is None:
+            return math.inf
+        return max(0.0, now_s - self._last_time_s)
+
+    def is_fresh(self, now_s: float) -> bool:
+        """True if a reading arrived no more than ``timeout_s`` before ``now_s``."""
+        return self.silence_s(now_s) <= self.timeout_s

@@ -1,0 +1,85 @@
+"""A test-side ROS participant: records topics and publishes into the graph under test.
+
+It runs its own rclpy context and executor on a background thread, so a test can start
+nodes as processes, then wait for what they publish without spinning by hand.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+import threading
+import time
+from typing import Any
+
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile
+
+
+class TopicProbe:
+    """Subscriptions that keep every message, and publishers, in a context of their own."""
+
+    def __init__(self, name: str = 'topic_probe') -> None:
+        self._context = Context()
+        rclpy.init(context=self._context)
+        self.node = rclpy.create_node(name, context=self._context)
+        self._executor = SingleThreadedExecutor(context=self._context)
+        self._executor.add_node(self.node)
+        self._lock = threading.Lock()
+        self._messages: dict[str, list[tuple[float, Any]]] = {}
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        while self._context.ok():
+            try:
+                self._executor.spin_once(timeout_sec=0.05)
+            except Exception:  # the context was shut down under us
+                if self._context.ok():
+                    raise
+                return
+
+    def record(self, topic: str, msg_type: type, qos: QoSProfile | int = 10) -> None:
+        """Keep every message on `topic`, with its arrival time (monotonic s)."""
+        with self._lock:
+            self._messages.setdefault(topic, [])
+
+        def keep(msg: Any) -> None:
+            with self._lock:
+                self._messages[topic].append((time.monotonic(), msg))
+
+        self.node.create_subscription(msg_type, topic, keep, qos)
+
+    def messages(self, topic: str) -> list[Any]:
+        """Messages received on `topic` so far, oldest first."""
+        with self._lock:
+            return [msg for _, msg in self._messages[topic]]
+
+    def timed_messages(self, topic: str) -> list[tuple[float, Any]]:
+        """(arrival time, message) pairs received on `topic` so far."""
+        with self._lock:
+            return list(self._messages[topic])
+
+    def publisher(self, topic: str, msg_type: type, qos: QoSProfile | int = 10):
+        return self.node.create_publisher(msg_type, topic, qos)
+
+    def wait_for(self, predicate: Callable[[], bool], timeout: float) -> bool:
+        """Poll `predicate` until true or `timeout` s passed; returns its last value."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if predicate():
+                return True
+            time.sleep(0.02)
+        return predicate()
+
+    def close(self) -> None:
+        rclpy.try_shutdown(context=self._context)
+        self._thread.join(timeout=5)
+        self.node.destroy_node()
+
+    def __enter__(self) -> TopicProbe:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
