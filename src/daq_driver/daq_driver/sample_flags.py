@@ -16,13 +16,14 @@ FLAG_DTYPE = np.uint16
 
 
 class SampleFlag(IntFlag):
-    """Bit flags of one sample (combine with ``|``)."""
+    """Bit flags of one sample (combine with ``|``); the values are friction_msgs' FLAG_*."""
 
     NONE = 0
-    NON_FINITE = 1  # a channel is NaN or +-inf (missing field, bad conversion)
-    SATURATED = 2  # a channel is at or beyond its physical / ADC limit
+    SATURATED = 1  # a channel is at or beyond its physical / ADC limit
+    NON_FINITE = 2  # a channel is NaN or +-inf (missing field, bad conversion)
     DROPOUT_BEFORE = 4  # samples are missing between the previous sample and this one
-    TIME_NOT_INCREASING = 8  # timestamp equal to or earlier than the previous one
+    # 8 is friction_msgs FLAG_UNCOMPENSATED, set downstream by the steering compensation
+    TIME_NOT_INCREASING = 16  # timestamp equal to or earlier than the previous one
 
 
 UNUSABLE = SampleFlag.NON_FINITE | SampleFlag.SATURATED
