@@ -7,7 +7,7 @@ package_name = 'friction_sensing'
 setup(
     name=package_name,
     version='0.1.0',
-    packages=find_packages(exclude=['test']),
+    packages=find_packages(exclude=['test', 'bench']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
@@ -28,6 +28,7 @@ setup(
             'filter_node = friction_sensing.filter_node:main',
             'steering_compensation_node = friction_sensing.steering_compensation_node:main',
             'change_detector_node = friction_sensing.change_detector_node:main',
+            'offline = friction_sensing.offline:main',
         ],
     },
 )

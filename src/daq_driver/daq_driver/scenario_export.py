@@ -17,6 +17,7 @@ from typing import Protocol, TextIO
 
 import numpy as np
 
+from daq_driver.bag_io import McapBatchWriter
 from daq_driver.errors import ScenarioError
 from daq_driver.scenario import load_scenario, resolve_scenario
 from daq_driver.wheel_simulator import SimBatch, WheelSimulator
@@ -69,6 +70,8 @@ class OutputOption:
 
 OUTPUT_OPTIONS: tuple[OutputOption, ...] = (
     OutputOption("--output-csv", "write the channels and mu_true to this CSV", CsvBatchWriter),
+    OutputOption("--output-bag", "write a rosbag2 MCAP bag: /friction_wheel/samples and "
+                 "the ground-truth mu on /ground_truth/friction", McapBatchWriter),
 )
 
 

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import numpy as np
+import pytest
+
 from daq_driver.calibration import (
     AdcRange,
     ChannelCalibration,
@@ -10,8 +13,6 @@ from daq_driver.calibration import (
     with_offsets,
 )
 from daq_driver.errors import CalibrationError
-import numpy as np
-import pytest
 
 ADC = AdcRange()  # Sensoray 626: 16 bit, +-10 V (§2.1)
 # load cell: negative volts in compression (§1.2.2); 500 N/V with the sign folded in

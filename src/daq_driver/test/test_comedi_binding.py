@@ -8,6 +8,9 @@ import os
 from pathlib import Path
 import threading
 
+import numpy as np
+import pytest
+
 from daq_driver.calibration import AdcRange
 from daq_driver.comedi_binding import (
     AREF_DIFF,
@@ -29,8 +32,6 @@ from daq_driver.comedi_binding import (
     cr_pack,
 )
 from daq_driver.errors import ComediError, ComediUnavailable
-import numpy as np
-import pytest
 
 
 def library_or_none() -> ComediLibrary | None:

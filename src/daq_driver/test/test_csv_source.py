@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from daq_driver.csv_source import REQUIRED_COLUMNS, CsvBatch, CsvSource
-from daq_driver.errors import CsvSourceError
-from daq_driver.sample_flags import SampleFlag
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
+
+from daq_driver.csv_source import REQUIRED_COLUMNS, CsvBatch, CsvSource
+from daq_driver.errors import CsvSourceError
+from daq_driver.sample_flags import SampleFlag
 
 N_ROWS = 120
 # column order differs from REQUIRED_COLUMNS and there are extra columns

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from daq_driver.sample_flags import UNUSABLE, SampleFlag, flag_batch, usable
 import numpy as np
 import pytest
+
+from daq_driver.sample_flags import UNUSABLE, SampleFlag, flag_batch, usable
 
 
 def test_non_finite_in_any_channel_is_flagged_and_kept() -> None:

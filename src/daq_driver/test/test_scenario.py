@@ -6,6 +6,9 @@ import copy
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+import pytest
+
 from daq_driver.errors import ScenarioError
 from daq_driver.scenario import (
     ROUGHNESS_LEVELS_M3,
@@ -16,8 +19,6 @@ from daq_driver.scenario import (
 )
 from daq_driver.units import mph_to_mps
 from daq_driver.wheel_simulator import WheelSimulator
-import numpy as np
-import pytest
 
 SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
 

@@ -5,11 +5,12 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
+import numpy as np
+import pytest
+
 from daq_driver.scenario import load_scenario, resolve_scenario
 from daq_driver.scenario_export import CSV_COLUMNS, OUTPUT_OPTIONS, export, main
 from daq_driver.wheel_simulator import SimBatch, WheelSimulator, simulate
-import numpy as np
-import pytest
 
 
 def read_csv(path: Path) -> tuple[list[str], np.ndarray]:

@@ -5,14 +5,15 @@ from __future__ import annotations
 from dataclasses import fields
 from typing import Any
 
-from daq_driver.scenario import load_scenario, parse_scenario, resolve_scenario
-from daq_driver.units import mph_to_mps
-from daq_driver.wheel_simulator import SimBatch, WheelSimulator, simulate
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
 from scipy import signal, stats
+
+from daq_driver.scenario import load_scenario, parse_scenario, resolve_scenario
+from daq_driver.units import mph_to_mps
+from daq_driver.wheel_simulator import SimBatch, WheelSimulator, simulate
 
 FS = 400.0
 SETTLE = 400  # first second: filters start from rest

@@ -92,15 +92,30 @@ class ChangeDetectorConfig:
 
 @dataclass(frozen=True)
 class ChangeEvent:
-    """A detected change of the friction level."""
+    """A change of the low-friction decision and the detected change behind it."""
 
     index: int
-    """Absolute sample index (0 = first sample processed) of the detection."""
+    """Absolute sample index (0 = first sample processed) from which the decision holds."""
+    change_index: int
+    """Estimated absolute sample index where the change began (the wheel crossing): the
+    start of the LRT test window or the last zero of the CUSUM that fired, moved back by
+    the force filter's delay (``onset_lag_samples``)."""
     mu_before: float
     mu_after: float
     statistic: float
     threshold: float
     method: str
+    low_friction: bool
+    """Decision from ``index`` on."""
+
+
+class _Change(NamedTuple):
+    """A change found by the test (not yet a decision)."""
+
+    index: int
+    onset: int
+    mu_before: float
+    statistic: float
 
 
 class DetectorOutput(NamedTuple):
@@ -126,9 +141,16 @@ def gaussian_log_likelihood(
 
 
 class ChangeDetector:
-    """Streaming LRT / CUSUM change detector with hysteresis decision (section 1.4.5)."""
+    """Streaming LRT / CUSUM change detector with hysteresis decision (section 1.4.5).
 
-    def __init__(self, config: ChangeDetectorConfig, sample_rate_hz: float) -> None:
+    ``onset_lag_samples`` is the delay of the filter that produced mu: a change's
+    estimated start (``ChangeEvent.change_index``) is moved back by it, to the sample
+    where the wheel crossed the change.
+    """
+
+    def __init__(
+        self, config: ChangeDetectorConfig, sample_rate_hz: float, onset_lag_samples: int = 0
+    ) -> None:
         self._config = config
         self._window = seconds_to_samples(
             'change_detector.test_window_s', config.test_window_s, sample_rate_hz, 2
@@ -140,6 +162,7 @@ class ChangeDetector:
         self._dwell = seconds_to_samples(
             'change_detector.min_dwell_s', config.min_dwell_s, sample_rate_hz, 0
         )
+        self._onset_lag = max(0, int(onset_lag_samples))
         self._threshold = config.threshold if config.method == 'lrt' else config.cusum_threshold
         self._test = SlidingWindowSum(self._window, 3, 'rect')
         self._delay = DelayLine(self._window, (3,))
@@ -149,8 +172,11 @@ class ChangeDetector:
         self._reference_count = 0.0
         self._skip_until = 0
         self._cusum = np.zeros(2)
+        self._cusum_zero = np.full(2, -1, dtype=np.int64)
         self._low = False
         self._last_switch: int | None = None
+        self._last_level = float('nan')
+        self._pending: _Change | None = None
         self._index = 0
 
     def process(self, mu: np.ndarray, valid: np.ndarray | None = None) -> DetectorOutput:
@@ -170,39 +196,85 @@ class ChangeDetector:
         ctx = _Batch(y, v, delayed, has_test, test_mean, test_variance, count)
         statistic = np.zeros(n)
         level = np.full(n, np.nan)
-        events: list[ChangeEvent] = []
+        changes: list[_Change] = []
         pos = 0
         while pos < n:
             fired = self._segment(pos, ctx, statistic, level)
             if fired is None:
                 break
-            k, mu_before = fired
-            events.append(
-                ChangeEvent(
-                    self._index + k,
-                    mu_before,
-                    float(test_mean[k]),
-                    float(statistic[k]),
-                    self._threshold,
-                    self._config.method,
-                )
-            )
+            k, mu_before, onset = fired
+            changes.append(_Change(self._index + k, onset, mu_before, float(statistic[k])))
             self._reference.restart()
             self._reference_count = 0.0
             self._skip_until = self._index + k + 1 + self._window
             self._cusum = np.zeros(2)
+            self._cusum_zero = np.full(2, self._index + k, dtype=np.int64)
             pos = k + 1
-        low = self._decide(level, v)
+        low, switches = self._decide(level, v)
+        events = self._events(changes, switches, low, level, v)
         self._index += n
         return DetectorOutput(low, statistic, level, events)
 
+    def _events(
+        self,
+        changes: list[_Change],
+        switches: list[int],
+        low: np.ndarray,
+        level: np.ndarray,
+        usable: np.ndarray,
+    ) -> list[ChangeEvent]:
+        """One event per decision switch, described by the latest change found before it
+        (or, for a switch without a new change, by the level crossing itself)."""
+        cfg = self._config
+        timeline = sorted(
+            [(c.index, 0, c) for c in changes] + [(self._index + k, 1, None) for k in switches],
+            key=lambda item: (item[0], item[1]),
+        )
+        finite = usable & np.isfinite(level)
+        last_finite = np.where(finite, np.arange(level.shape[0]), -1)
+        np.maximum.accumulate(last_finite, out=last_finite)
+        events: list[ChangeEvent] = []
+        for index, kind, change in timeline:
+            if kind == 0:
+                self._pending = change
+                continue
+            k = index - self._index
+            before = int(last_finite[k - 1]) if k > 0 else -1
+            level_before = float(level[before]) if before >= 0 else self._last_level
+            mu_after = float(level[k])
+            if self._pending is not None:
+                onset, mu_before = self._pending.onset, self._pending.mu_before
+                statistic, threshold, method = self._pending.statistic, self._threshold, cfg.method
+            else:
+                onset = index - self._window + 1
+                mu_before = level_before if np.isfinite(level_before) else mu_after
+                statistic = 0.0
+                threshold = cfg.mu_threshold_off if low[k] == 0 else cfg.mu_threshold
+                method = 'threshold'
+            self._pending = None
+            events.append(
+                ChangeEvent(
+                    index,
+                    max(0, min(index, onset - self._onset_lag)),
+                    mu_before,
+                    mu_after,
+                    statistic,
+                    threshold,
+                    method,
+                    bool(low[k]),
+                )
+            )
+        if finite.any():
+            self._last_level = float(level[int(last_finite[-1])])
+        return events
+
     def _segment(
         self, pos: int, ctx: '_Batch', statistic: np.ndarray, level: np.ndarray
-    ) -> tuple[int, float] | None:
+    ) -> tuple[int, float, int] | None:
         """Evaluate samples pos.. with the current reference; stop at the first change.
 
-        Fills ``statistic`` and ``level`` and returns (index, reference mean) of the
-        change, or None when the batch ends without one.
+        Fills ``statistic`` and ``level`` and returns (index, reference mean, absolute
+        onset index) of the change, or None when the batch ends without one.
         """
         cfg = self._config
         time = self._index + np.arange(pos, ctx.y.shape[0])
@@ -233,11 +305,20 @@ class ChangeDetector:
         statistic[done] = stat[: stop + 1]
         current = np.where(established, ref_mean, np.where(has_test, test_mean, np.nan))
         level[done] = current[: stop + 1]
-        if fire.any():
-            return pos + stop, float(ref_mean[stop])
-        self._reference_count = float(ref_count[-1])
+        zeros = None
         if cusum is not None:
+            zeros = np.where(cusum[:, : stop + 1] <= 0.0, time[None, : stop + 1], -1)
+            zeros = np.maximum(np.maximum.accumulate(zeros, axis=1), self._cusum_zero[:, None])
+        if fire.any():
+            if zeros is None:
+                onset = int(time[stop]) - self._window + 1
+            else:
+                onset = int(zeros[int(np.argmax(cusum[:, stop])), stop]) + 1
+            return pos + stop, float(ref_mean[stop]), onset
+        self._reference_count = float(ref_count[-1])
+        if cusum is not None and zeros is not None:
             self._cusum = cusum[:, -1].copy()
+            self._cusum_zero = zeros[:, -1].copy()
         return None
 
     def _cusum_sums(self, deviation: np.ndarray, active: np.ndarray) -> np.ndarray:
@@ -249,13 +330,15 @@ class ChangeDetector:
         totals = self._cusum[:, None] + np.cumsum(steps, axis=1)
         return totals - np.minimum(np.minimum.accumulate(totals, axis=1), 0.0)
 
-    def _decide(self, level: np.ndarray, valid: np.ndarray) -> np.ndarray:
-        """Low-friction decision with hysteresis and minimum dwell."""
+    def _decide(self, level: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray, list[int]]:
+        """Low-friction decision with hysteresis and minimum dwell, and the batch
+        positions where it switched."""
         cfg = self._config
         n = level.shape[0]
         low = np.empty(n, dtype=bool)
         usable = valid & np.isfinite(level)
         time = self._index + np.arange(n)
+        switches: list[int] = []
         pos = 0
         while pos < n:
             if self._low:
@@ -273,8 +356,9 @@ class ChangeDetector:
             self._low = not self._low
             self._last_switch = int(time[k])
             low[k] = self._low
+            switches.append(k)
             pos = k + 1
-        return low
+        return low, switches
 
     def _likelihood_ratio(
         self,

@@ -2,8 +2,27 @@
 
 Sections 1.4 and 2.2 of the report. Inputs per sample: lateral force [N] (positive,
 F_lat = mu F_N, eq. 1.1), lateral and vertical acceleration [m/s^2], speed [m/s] and
-integer flags (nonzero = bad sample). Every stage keeps its state between batches, so
-any split of the stream into batches gives the same output.
+integer quality flags (the ``friction_msgs/WheelSamples`` FLAG_* bits).
+
+The pipeline is split into the three stages that the three ROS nodes run:
+
+- ``SteeringStage`` (steering_compensation_node, section 2.2): lateral force and lateral
+  acceleration -> compensated force, flags | FLAG_UNCOMPENSATED;
+- ``EstimationStage`` (filter_node, section 1.4, eq. 1.1-1.11): compensated force,
+  vertical acceleration, speed -> filtered force, mu, its standard error and validity;
+- ``DetectionStage`` (change_detector_node, section 1.4.5, eq. 1.12-1.13): mu, validity
+  -> low-friction decision, test statistic and decision-change events.
+
+``FrictionPipeline`` is exactly these three in sequence, so an offline run equals the
+node graph by construction. Every stage keeps its state between batches, so any split of
+the stream into batches gives the same output.
+
+Flags: a sample's *force* is bad when ``flags & BAD_SAMPLE_FLAGS`` (saturated, non-finite
+or not steering-compensated); its *accelerations and speed* are bad when
+``flags & BAD_CHANNEL_FLAGS`` (saturated or non-finite; FLAG_UNCOMPENSATED concerns only
+the force). FLAG_DROPOUT_BEFORE and FLAG_TIME_NOT_INCREASING are informational: the
+sample itself is good. Non-finite and saturated (|x| > ``MAX_ABS_VALUE``) values are bad
+whatever the flags say.
 """
 
 from collections.abc import Callable
@@ -14,17 +33,78 @@ import numpy as np
 from friction_sensing.accel_aided import AccelAidedFilter
 from friction_sensing.butterworth import ButterworthLowPass
 from friction_sensing.change_detector import ChangeDetector, ChangeEvent
+from friction_sensing.delay_line import DelayLine
+from friction_sensing.errors import InputDataError
 from friction_sensing.friction import FrictionEstimator
+from friction_sensing.fused import FusedFilter
 from friction_sensing.hann_mean import HannMovingMean
 from friction_sensing.pipeline_config import FilterConfig, PipelineConfig
 from friction_sensing.quadratic_mean import BiasedQuadraticMeanFilter
-from friction_sensing.sample_quality import as_batch, good_samples
+from friction_sensing.sample_quality import LastGoodHold, as_batch, good_samples
 from friction_sensing.sliding_sums import SlidingWindowSum
 from friction_sensing.steering_compensation import SteeringCompensator
 from friction_sensing.validation import seconds_to_samples
 
-ForceFilter = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
-"""(force, force_good, vertical_accel, accel_good) -> filtered force."""
+FLAG_SATURATED = 1
+"""friction_msgs/WheelSamples.FLAG_SATURATED"""
+FLAG_NON_FINITE = 2
+"""friction_msgs/WheelSamples.FLAG_NON_FINITE"""
+FLAG_DROPOUT_BEFORE = 4
+"""friction_msgs/WheelSamples.FLAG_DROPOUT_BEFORE (informational)"""
+FLAG_UNCOMPENSATED = 8
+"""friction_msgs/WheelSamples.FLAG_UNCOMPENSATED"""
+FLAG_TIME_NOT_INCREASING = 16
+"""friction_msgs/WheelSamples.FLAG_TIME_NOT_INCREASING (informational)"""
+BAD_SAMPLE_FLAGS = FLAG_SATURATED | FLAG_NON_FINITE | FLAG_UNCOMPENSATED
+"""Flags that make a sample's lateral force unusable."""
+BAD_CHANNEL_FLAGS = FLAG_SATURATED | FLAG_NON_FINITE
+"""Flags that make a sample's accelerations and speed unusable."""
+
+ForceFilter = Callable[
+    [np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray
+]
+"""(force, force_good, vertical_accel, accel_good, speed) -> filtered force."""
+
+
+def as_flags(name: str, flags: object, length: int) -> np.ndarray:
+    """Flags as an unsigned integer array (uint8 and uint16 are kept, others -> uint16)."""
+    if flags is None:
+        return np.zeros(length, np.uint8)
+    array = np.asarray(flags)
+    if array.ndim != 1:
+        raise InputDataError(f'{name} must be a 1-D array, got shape {array.shape}')
+    if array.shape[0] != length:
+        raise InputDataError(f'{name} has {array.shape[0]} samples, expected {length}')
+    if array.dtype in (np.uint8, np.uint16):
+        return array
+    if array.dtype == bool:
+        return array.astype(np.uint8)
+    if not np.issubdtype(array.dtype, np.integer):
+        raise InputDataError(f'{name} must be integers, got dtype {array.dtype}')
+    if array.size and (array.min() < 0 or array.max() > 0xFFFF):
+        raise InputDataError(f'{name} must lie in [0, 65535]')
+    return array.astype(np.uint16)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """Per-sample output of ``EstimationStage`` (one FrictionEstimate message)."""
+
+    filtered_force_n: np.ndarray
+    mu: np.ndarray
+    mu_sigma: np.ndarray
+    valid: np.ndarray
+    """bool: the estimate is usable (speed and share of good force samples)."""
+
+
+@dataclass(frozen=True)
+class Detection:
+    """Per-sample output of ``DetectionStage`` and the decision changes in the batch."""
+
+    low_friction: np.ndarray
+    """0/1 (uint8): low friction decided."""
+    statistic: np.ndarray
+    events: list[ChangeEvent]
 
 
 @dataclass(frozen=True)
@@ -45,30 +125,160 @@ def build_force_filter(config: FilterConfig, sample_rate_hz: float) -> ForceFilt
     """The filter selected by ``config.filter_type`` as a common callable."""
     if config.filter_type == 'accel_aided':
         aided = AccelAidedFilter(config.accel_aided, sample_rate_hz)
-        return lambda f, fg, a, ag: aided.process(f, a, fg, ag).force_n
+        return lambda f, fg, a, ag, v: aided.process(f, a, fg, ag).force_n
     if config.filter_type == 'biased_qmf':
         qmf = BiasedQuadraticMeanFilter(config.biased_qmf, sample_rate_hz)
-        return lambda f, fg, a, ag: qmf.process(f, fg).force_n
+        return lambda f, fg, a, ag, v: qmf.process(f, fg).force_n
     if config.filter_type == 'hann_mean':
         mean = HannMovingMean(config.hann_mean, sample_rate_hz)
-        return lambda f, fg, a, ag: mean.process(f, fg)
+        return lambda f, fg, a, ag, v: mean.process(f, fg)
+    if config.filter_type == 'fused':
+        fused = FusedFilter(config.fused, sample_rate_hz)
+        return lambda f, fg, a, ag, v: fused.process(f, v, fg).force_n
     low_pass = ButterworthLowPass(config.butterworth, sample_rate_hz)
-    return lambda f, fg, a, ag: low_pass.process(f, fg)
+    return lambda f, fg, a, ag, v: low_pass.process(f, fg)
+
+
+def filter_delay_samples(config: FilterConfig, sample_rate_hz: float) -> int:
+    """Group delay of the selected force filter at low frequency, in samples.
+
+    Used to place a detected change at the wheel crossing: a window filter's output
+    reflects the middle of its window; the Butterworth low-pass lags by its DC group
+    delay sum_k -cos(theta_k) / w_c over its poles w_c exp(i theta_k) (sqrt(2) / w_c for
+    order 2).
+    """
+    fs = sample_rate_hz
+    kind = config.filter_type
+    if kind == 'butterworth':
+        order = config.butterworth.order
+        poles = np.pi * (2 * np.arange(1, order + 1) + order - 1) / (2 * order)
+        delay_s = float(np.sum(-np.cos(poles))) / (2.0 * np.pi * config.butterworth.cutoff_hz)
+        return round(delay_s * fs)
+    if kind == 'accel_aided':
+        aided = config.accel_aided
+        shift = max(0, -min(aided.delays_samples))
+        return shift + round(0.5 * (aided.smoothing_window_s + aided.secondary_window_s) * fs)
+    window_s = {
+        'hann_mean': config.hann_mean.window_s,
+        'biased_qmf': config.biased_qmf.window_s,
+        'fused': config.fused.window_s,
+    }[kind]
+    return round(0.5 * window_s * fs)
+
+
+class SteeringStage:
+    """Steering compensation stage (section 2.2) of ``steering_compensation_node``.
+
+    With ``steering.enabled`` false the force and the flags pass through unchanged.
+    Negative lags (``steering.lag_min_s < 0``) delay the compensated force, and its
+    flags with it, by ``output_delay`` samples.
+    """
+
+    def __init__(self, config: PipelineConfig) -> None:
+        self.config = config
+        steering = config.steering
+        fs = config.sample_rate_hz
+        self._compensator = SteeringCompensator(steering, fs) if steering.enabled else None
+        self.output_delay = 0 if self._compensator is None else self._compensator.output_delay
+        self._delay = (
+            DelayLine(self.output_delay, (2,), fill_with_first=True) if self.output_delay else None
+        )
+
+    def process(
+        self,
+        lateral_force_n: np.ndarray,
+        lateral_accel_mps2: np.ndarray,
+        flags: np.ndarray | None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(compensated force [N], flags | FLAG_UNCOMPENSATED where it is not good)."""
+        force = as_batch('lateral_force_n', lateral_force_n)
+        n = force.shape[0]
+        lateral = as_batch('lateral_accel_mps2', lateral_accel_mps2, n)
+        bits = as_flags('flags', flags, n)
+        if self._compensator is None:
+            return force.copy(), bits.copy()
+        force_good = good_samples(force, (bits & BAD_SAMPLE_FLAGS) == 0)
+        accel_good = good_samples(lateral, (bits & BAD_CHANNEL_FLAGS) == 0)
+        out = self._compensator.process(force, lateral, force_good, accel_good)
+        if self._delay is not None:
+            delayed = self._delay.process(
+                np.stack((bits.astype(np.float64), accel_good.astype(np.float64))),
+                (self.output_delay,),
+            )[0]
+            bits = np.rint(delayed[0]).astype(bits.dtype)
+            accel_good = delayed[1] > 0.5
+        bad = ~(out.good & accel_good)
+        flags_out = np.where(bad, bits | FLAG_UNCOMPENSATED, bits).astype(bits.dtype)
+        return out.force_n, flags_out
+
+
+class EstimationStage:
+    """Force filter and mu = F / F_N (section 1.4, eq. 1.1) of ``filter_node``."""
+
+    def __init__(self, config: PipelineConfig) -> None:
+        self.config = config
+        fs = config.sample_rate_hz
+        self._filter = build_force_filter(config.filter, fs)
+        self._friction = FrictionEstimator(config.friction, fs)
+        window = seconds_to_samples('validity.window_s', config.validity.window_s, fs)
+        self._coverage = SlidingWindowSum(window, 1, 'rect')
+        self._speed_hold = LastGoodHold()
+
+    def process(
+        self,
+        lateral_force_n: np.ndarray,
+        vertical_accel_mps2: np.ndarray,
+        speed_mps: np.ndarray,
+        flags: np.ndarray | None,
+    ) -> Estimate:
+        """Estimate mu for one batch of equally long per-sample arrays."""
+        force = as_batch('lateral_force_n', lateral_force_n)
+        n = force.shape[0]
+        vertical = as_batch('vertical_accel_mps2', vertical_accel_mps2, n)
+        speed = as_batch('speed_mps', speed_mps, n)
+        bits = as_flags('flags', flags, n)
+        channels_ok = (bits & BAD_CHANNEL_FLAGS) == 0
+        force_good = good_samples(force, (bits & BAD_SAMPLE_FLAGS) == 0)
+        accel_good = good_samples(vertical, channels_ok)
+        speed_good = good_samples(speed, channels_ok)
+        held_speed = self._speed_hold.process(speed, speed_good)
+        filtered = self._filter(force, force_good, vertical, accel_good, held_speed)
+        friction = self._friction.process(filtered, force, force_good)
+        validity = self.config.validity
+        good_count = self._coverage.process(force_good[None, :].astype(np.float64))[0]
+        moving = speed_good & (speed >= validity.min_speed_mps)
+        valid = moving & (good_count >= validity.min_coverage * self._coverage.window - 1e-9)
+        return Estimate(filtered, friction.mu, friction.mu_sigma, valid)
+
+
+class DetectionStage:
+    """Change detector and low-friction decision (section 1.4.5) of ``change_detector_node``.
+
+    Event indices count samples since the stage started (a node adds its sequence base).
+    """
+
+    def __init__(self, config: PipelineConfig) -> None:
+        self.config = config
+        fs = config.sample_rate_hz
+        self._detector = ChangeDetector(
+            config.detector, fs, onset_lag_samples=filter_delay_samples(config.filter, fs)
+        )
+
+    def process(self, mu: np.ndarray, valid: np.ndarray | None) -> Detection:
+        """Run the detector on one batch of mu with its validity."""
+        out = self._detector.process(mu, valid)
+        return Detection(out.low_friction.astype(np.uint8), out.statistic, out.events)
 
 
 class FrictionPipeline:
-    """Streaming tire-road friction estimation and low-friction decision."""
+    """Streaming tire-road friction estimation and low-friction decision: the three
+    stages in sequence."""
 
     def __init__(self, config: PipelineConfig | None = None) -> None:
         self.config = config or PipelineConfig()
-        fs = self.config.sample_rate_hz
-        steering = self.config.steering
-        self._steering = SteeringCompensator(steering, fs) if steering.enabled else None
-        self._filter = build_force_filter(self.config.filter, fs)
-        self._friction = FrictionEstimator(self.config.friction, fs)
-        self._detector = ChangeDetector(self.config.detector, fs)
-        window = seconds_to_samples('validity.window_s', self.config.validity.window_s, fs)
-        self._coverage = SlidingWindowSum(window, 1, 'rect')
+        self.steering = SteeringStage(self.config)
+        self.estimation = EstimationStage(self.config)
+        self.detection = DetectionStage(self.config)
 
     def process(
         self,
@@ -79,30 +289,14 @@ class FrictionPipeline:
         flags: np.ndarray | None = None,
     ) -> PipelineOutput:
         """Process one batch of equally long per-sample arrays."""
-        force = as_batch('lateral_force_n', lateral_force_n)
-        n = force.shape[0]
-        lateral = as_batch('lateral_accel_mps2', lateral_accel_mps2, n)
-        vertical = as_batch('vertical_accel_mps2', vertical_accel_mps2, n)
-        speed = as_batch('speed_mps', speed_mps, n)
-        unflagged = np.ones(n, bool) if flags is None else as_batch('flags', flags, n) == 0
-        force_good = good_samples(force, unflagged)
-        if self._steering is not None:
-            compensated = self._steering.process(
-                force, lateral, force_good, good_samples(lateral, unflagged)
-            )
-            force, force_good = compensated.force_n, compensated.good
-        filtered = self._filter(force, force_good, vertical, good_samples(vertical, unflagged))
-        friction = self._friction.process(filtered, force, force_good)
-        validity = self.config.validity
-        good_count = self._coverage.process(force_good[None, :].astype(np.float64))[0]
-        moving = good_samples(speed, unflagged) & (speed >= validity.min_speed_mps)
-        valid = moving & (good_count >= validity.min_coverage * self._coverage.window - 1e-9)
-        detected = self._detector.process(friction.mu, valid)
+        force, bits = self.steering.process(lateral_force_n, lateral_accel_mps2, flags)
+        estimate = self.estimation.process(force, vertical_accel_mps2, speed_mps, bits)
+        detection = self.detection.process(estimate.mu, estimate.valid)
         return PipelineOutput(
-            filtered,
-            friction.mu,
-            friction.mu_sigma,
-            detected.low_friction.astype(np.uint8),
-            valid,
-            detected.events,
+            estimate.filtered_force_n,
+            estimate.mu,
+            estimate.mu_sigma,
+            detection.low_friction,
+            estimate.valid,
+            detection.events,
         )

@@ -7,6 +7,7 @@ from friction_sensing.butterworth import ButterworthConfig
 from friction_sensing.change_detector import ChangeDetectorConfig
 from friction_sensing.errors import ConfigError
 from friction_sensing.friction import FrictionConfig
+from friction_sensing.fused import FusedConfig
 from friction_sensing.hann_mean import HannMeanConfig
 from friction_sensing.quadratic_mean import BiasedQmfConfig
 from friction_sensing.steering_compensation import SteeringCompensationConfig
@@ -17,7 +18,7 @@ from friction_sensing.validation import (
     require_positive,
 )
 
-FILTER_TYPES = ('butterworth', 'hann_mean', 'biased_qmf', 'accel_aided')
+FILTER_TYPES = ('butterworth', 'hann_mean', 'biased_qmf', 'accel_aided', 'fused')
 
 
 def _check_sections(config: object) -> None:
@@ -41,6 +42,7 @@ class FilterConfig:
     hann_mean: HannMeanConfig = field(default_factory=HannMeanConfig)
     biased_qmf: BiasedQmfConfig = field(default_factory=BiasedQmfConfig)
     accel_aided: AccelAidedConfig = field(default_factory=AccelAidedConfig)
+    fused: FusedConfig = field(default_factory=FusedConfig)
 
     def __post_init__(self) -> None:
         require_choice('filter_type', self.filter_type, FILTER_TYPES)

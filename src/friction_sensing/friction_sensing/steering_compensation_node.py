@@ -1,29 +1,44 @@
-"""Removes the steering component of the lateral force (report §2.2)."""
+"""Steering compensation node (report §2.2): removes the steering part of the force.
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
+Subscribes to raw `friction_wheel/samples`, subtracts the scaled, delayed, low-passed
+lateral acceleration from the lateral force (`SteeringStage`) and republishes the batch
+on `friction_wheel/compensated`, with FLAG_UNCOMPENSATED where the correction could not
+be applied. Every other field is passed on unchanged.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from friction_msgs.msg import WheelSamples
+from friction_sensing.node_support import PipelineStageNode, run
+from friction_sensing.pipeline import SteeringStage
 
 
-class SteeringCompensationNode(Node):
-    """The `steering_compensation_node` node of the snowplow graph."""
+class SteeringCompensationNode(PipelineStageNode):
+    """friction_wheel/samples -> friction_wheel/compensated."""
 
-    def __init__(self) -> None:
-        super().__init__('steering_compensation_node')
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('steering_compensation_node', SteeringStage, **kwargs)
+        self._pub = self.create_publisher(WheelSamples, 'friction_wheel/compensated',
+                                          self.stream_qos)
+        self.create_subscription(WheelSamples, 'friction_wheel/samples', self._on_samples,
+                                 self.stream_qos)
+
+    def _on_samples(self, msg: WheelSamples) -> None:
+        self.track(msg.first_sequence, len(msg.lateral_force))
+        force, flags = self.timed(lambda: self.stage.process(
+            np.asarray(msg.lateral_force), np.asarray(msg.lateral_acceleration),
+            np.asarray(msg.flags, np.uint8)))
+        msg.lateral_force = force
+        msg.flags = np.asarray(flags, np.uint8).tobytes()
+        self._pub.publish(msg)
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SteeringCompensationNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run(SteeringCompensationNode, 'steering_compensation_node', args)
 
 
 if __name__ == '__main__':

@@ -1,13 +1,14 @@
 """Accelerometer aided filter (section 1.4.3, eq. 1.8-1.10)."""
 
-from friction_sensing.accel_aided import AccelAidedConfig, AccelAidedFilter
-from friction_sensing.errors import ConfigError
-from friction_sensing.hann_mean import MovingStats
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
 from scipy.signal import butter, sosfilt
+
+from friction_sensing.accel_aided import AccelAidedConfig, AccelAidedFilter
+from friction_sensing.errors import ConfigError
+from friction_sensing.hann_mean import MovingStats
 
 FS = 400.0
 

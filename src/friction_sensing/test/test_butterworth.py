@@ -1,12 +1,13 @@
 """Butterworth baseline low-pass (section 1.4.1)."""
 
-from friction_sensing.butterworth import ButterworthConfig, ButterworthLowPass
-from friction_sensing.errors import ConfigError
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
 from scipy.signal import butter, step
+
+from friction_sensing.butterworth import ButterworthConfig, ButterworthLowPass
+from friction_sensing.errors import ConfigError
 
 FS = 400.0
 

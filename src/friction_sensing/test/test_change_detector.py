@@ -2,6 +2,12 @@
 
 from dataclasses import replace
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
+from scipy.stats import norm
+
 from friction_sensing.change_detector import (
     ChangeDetector,
     ChangeDetectorConfig,
@@ -9,11 +15,6 @@ from friction_sensing.change_detector import (
 )
 from friction_sensing.errors import ConfigError
 from friction_sensing.hann_mean import MovingStats
-from hypothesis import given, settings
-from hypothesis import strategies as st
-import numpy as np
-import pytest
-from scipy.stats import norm
 
 FS = 400.0
 

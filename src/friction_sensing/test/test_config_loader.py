@@ -3,11 +3,12 @@
 from dataclasses import fields, is_dataclass
 from pathlib import Path
 
+import pytest
+import yaml
+
 from friction_sensing.config_loader import load_pipeline_config, pipeline_config_from_parameters
 from friction_sensing.errors import ConfigError
 from friction_sensing.pipeline_config import PipelineConfig
-import pytest
-import yaml
 
 SHIPPED = Path(__file__).resolve().parents[1] / 'config' / 'friction.yaml'
 

@@ -1,11 +1,12 @@
 """mu = F_lat / F_N (eq. 1.1) and its standard error."""
 
-from friction_sensing.errors import ConfigError
-from friction_sensing.friction import FrictionConfig, FrictionEstimator
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
+
+from friction_sensing.errors import ConfigError
+from friction_sensing.friction import FrictionConfig, FrictionEstimator
 
 FS = 400.0
 

@@ -1,12 +1,13 @@
 """Hann-weighted moving mean and variance (section 1.4.2)."""
 
-from friction_sensing.errors import ConfigError
-from friction_sensing.hann_mean import HannMeanConfig, HannMovingMean, MovingStats
-from friction_sensing.sliding_sums import hann_weights
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
+
+from friction_sensing.errors import ConfigError
+from friction_sensing.hann_mean import HannMeanConfig, HannMovingMean, MovingStats
+from friction_sensing.sliding_sums import hann_weights
 
 FS = 400.0
 RNG = np.random.default_rng(21)

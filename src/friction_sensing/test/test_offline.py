@@ -4,9 +4,10 @@ from pathlib import Path
 import subprocess
 import sys
 
-from friction_sensing.offline import main
 import numpy as np
 import pytest
+
+from friction_sensing.offline import main
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 PARAMS = PACKAGE_ROOT / 'config' / 'friction.yaml'

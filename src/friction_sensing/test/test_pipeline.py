@@ -2,6 +2,12 @@
 
 from dataclasses import replace
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
+from scipy.signal import butter, sosfilt
+
 from friction_sensing.errors import ConfigError, InputDataError
 from friction_sensing.hann_mean import HannMeanConfig
 from friction_sensing.pipeline import FrictionPipeline
@@ -11,11 +17,6 @@ from friction_sensing.pipeline_config import (
     PipelineConfig,
     ValidityConfig,
 )
-from hypothesis import given, settings
-from hypothesis import strategies as st
-import numpy as np
-import pytest
-from scipy.signal import butter, sosfilt
 
 FS = 400.0
 

@@ -1,5 +1,10 @@
 """Biased quadratic mean filter (eq. 1.4-1.7), mirrored for positive force."""
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
+
 from friction_sensing.errors import ConfigError
 from friction_sensing.hann_mean import MovingStats
 from friction_sensing.quadratic_mean import (
@@ -8,10 +13,6 @@ from friction_sensing.quadratic_mean import (
     biased_quadratic_mean,
 )
 from friction_sensing.sliding_sums import hann_weights
-from hypothesis import given, settings
-from hypothesis import strategies as st
-import numpy as np
-import pytest
 
 FS = 400.0
 

@@ -1,14 +1,15 @@
 """Sliding window sums, delay line and exponential sums: accuracy and batch invariance."""
 
-from friction_sensing.delay_line import DelayLine
-from friction_sensing.exponential_sums import ExponentialSum, forgetting_factor
-from friction_sensing.sliding_sums import SlidingWindowSum, hann_weights
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
 from scipy.signal import lfilter
 from scipy.signal.windows import hann
+
+from friction_sensing.delay_line import DelayLine
+from friction_sensing.exponential_sums import ExponentialSum, forgetting_factor
+from friction_sensing.sliding_sums import SlidingWindowSum, hann_weights
 
 RNG = np.random.default_rng(11)
 SIGNAL = RNG.normal(1500.0, 100.0, (2, 3000))

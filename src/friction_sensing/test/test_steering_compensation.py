@@ -1,15 +1,16 @@
 """Steering compensation with the lateral accelerometer (section 2.2)."""
 
-from friction_sensing.errors import ConfigError
-from friction_sensing.steering_compensation import (
-    SteeringCompensationConfig,
-    SteeringCompensator,
-)
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
 from scipy.signal import butter, sosfilt
+
+from friction_sensing.errors import ConfigError
+from friction_sensing.steering_compensation import (
+    SteeringCompensationConfig,
+    SteeringCompensator,
+)
 
 FS = 400.0
 

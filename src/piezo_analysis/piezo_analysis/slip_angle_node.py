@@ -9,7 +9,7 @@ subscriber; the node then keeps running. Without `reference_csv` there is no f(x
 (section 7.3.1): the node warns, analyses nothing and reports ERROR in /diagnostics.
 """
 
-from collections import Counter
+from collections import Counter, deque
 import math
 from typing import Any
 
@@ -115,7 +115,7 @@ class SlipAngleNode(Node):
         self._frame_id: str = self._value('frame_id')
         self._counts: Counter[PatchStatus] = Counter()
         self._stream: StreamAnalyzer | None = None
-        self._bag_results: list[PatchResult] = []
+        self._bag_results: deque[PatchResult] = deque()
         self._rejected_batches = 0
         self._batches = 0
         self._batches_at_report = 0
@@ -178,8 +178,7 @@ class SlipAngleNode(Node):
             time_s, voltage_v = read_trace_bag(bag, topic)
         except (OSError, PiezoAnalysisError) as error:
             raise ConfigurationError(f'input_bag {bag}: {error}') from None
-        self._bag_results = analyze_trace(time_s, voltage_v, params)
-        self._bag_results.reverse()  # pop() from the end publishes them in order
+        self._bag_results.extend(analyze_trace(time_s, voltage_v, params))
         self.get_logger().info(
             f'{bag}: {len(self._bag_results)} results from {time_s.size} samples of {topic}; '
             f'publishing them once {RESULT_TOPIC} has a subscriber')
@@ -188,10 +187,10 @@ class SlipAngleNode(Node):
     def _publish_bag_result(self) -> None:
         if self._publisher.get_subscription_count() == 0:
             return
-        self._publish(self._bag_results.pop())
+        self._publish(self._bag_results.popleft())
         if not self._bag_results:
             self._bag_timer.cancel()
-            self.get_logger().info(f'all results of the bag published: {dict(self._counts)}')
+            self.get_logger().info('all results of the bag published')
 
     def _on_voltage(self, msg: PiezoVoltage) -> None:
         try:
@@ -208,8 +207,9 @@ class SlipAngleNode(Node):
         gaps = self._stream.gaps
         results = self._stream.add_batch(batch)
         if self._stream.gaps != gaps:
-            self.get_logger().warning(f'sequence gap before sample {msg.first_sequence}: '
-                                      'buffer restarted', throttle_duration_sec=5.0)
+            self.get_logger().warning(
+                f'batch {msg.first_sequence} does not continue the stream (sequence gap or '
+                'stamp going back): buffer restarted', throttle_duration_sec=5.0)
         for result in results:
             self._publish(result)
 

@@ -28,7 +28,12 @@ from piezo_analysis.patch_analysis import (
     analyze_trace,
     fit_reference_profile,
 )
-from piezo_analysis.slip_angle_node import SlipAngleNode, main, to_slip_angle_estimate
+from piezo_analysis.slip_angle_node import (
+    PARAMETERS,
+    SlipAngleNode,
+    main,
+    to_slip_angle_estimate,
+)
 from piezo_analysis.synthetic_trace import PatchSpec, TraceTiming, synthetic_trace
 from piezo_analysis.tire_models import beam_deflection
 from piezo_analysis.trace_bag import read_trace_bag, write_trace_bag
@@ -205,8 +210,7 @@ def test_yaml_defaults_are_the_declared_defaults(ros):
     node = SlipAngleNode(context=context)
     config = yaml.safe_load((PACKAGE / 'config' / 'slip_angle.yaml').read_text())
     defaults = config['slip_angle_node']['ros__parameters']
-    declared = {name: node.get_parameter(name).value
-                for name in node._parameters if name != 'use_sim_time'}
+    declared = {name: node.get_parameter(name).value for name, *_ in PARAMETERS}
     assert defaults == declared
     assert all(node.describe_parameter(name).read_only for name in declared)
     node.destroy_node()
@@ -233,19 +237,18 @@ def test_main_exits_2_with_a_fatal_message(capfd):
     assert 'Traceback' not in err
 
 
-def test_process_without_parameters_stops_cleanly_on_sigint():
+def test_process_without_parameters_runs_until_sigint_and_exits_0(ros):
+    listener = Listener(*ros)
     proc = subprocess.Popen([sys.executable, '-m', 'piezo_analysis.slip_angle_node'],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                             env={**os.environ, 'PYTHONPATH': os.pathsep.join(sys.path)})
-    output = ''
     try:
-        deadline = time.monotonic() + 20.0
-        while 'no reference_csv configured' not in output and time.monotonic() < deadline:
-            line = proc.stdout.readline()
-            assert line, 'node exited early'
-            output += line
+        # Its first diagnostics report shows that it is spinning.
+        assert listener.spin_until(lambda: any(
+            status.name.startswith('slip_angle_node') for array in listener.diagnostics
+            for status in array.status), timeout=20)
     finally:
         proc.send_signal(signal.SIGINT)
-        rest, _ = proc.communicate(timeout=10)
-    assert proc.returncode == 0, output + rest
-    assert 'Traceback' not in output + rest
+        output, _ = proc.communicate(timeout=10)
+    assert proc.returncode == 0, output
+    assert 'no reference_csv configured' in output and 'Traceback' not in output

@@ -1,0 +1,159 @@
+"""ROS glue shared by the three friction nodes: parameters, QoS, health and main().
+
+Each node declares the parameters of its own section of `config/friction.yaml` (the
+installed defaults), so `--params-file` overrides work as for any ROS node, and builds
+the same `PipelineConfig` that the offline command builds from that file. A parameter
+change at runtime is validated by building a new configuration; an invalid value is
+rejected with the library's message, a valid one restarts the stage.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+import time
+from typing import Any
+
+from ament_index_python.packages import get_package_share_directory
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+import yaml
+
+from friction_sensing.config_loader import WILDCARDS, pipeline_config_from_parameters
+from friction_sensing.errors import ConfigError
+from friction_sensing.pipeline_config import PipelineConfig
+
+NODE_PARAMETERS = ('reliable', 'diagnostics_period_s')
+"""Parameters of the nodes themselves, not of the pipeline."""
+
+RELIABLE_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def default_parameters_file() -> Path:
+    return Path(get_package_share_directory('friction_sensing')) / 'config' / 'friction.yaml'
+
+
+def _flatten(values: dict[str, Any], prefix: str = '') -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in values.items():
+        if isinstance(value, dict):
+            flat.update(_flatten(value, f'{prefix}{key}.'))
+        else:
+            flat[f'{prefix}{key}'] = value
+    return flat
+
+
+def section_defaults(node_name: str) -> dict[str, Any]:
+    """Dotted parameter names and defaults of `node_name` in the installed friction.yaml."""
+    document = yaml.safe_load(default_parameters_file().read_text(encoding='utf-8'))
+    merged: dict[str, Any] = {}
+    for name in (*WILDCARDS, node_name):
+        section = document.get(name) or {}
+        merged.update(_flatten(section.get('ros__parameters') or {}))
+    return merged
+
+
+class PipelineStageNode(Node):
+    """A node running one stage of the friction pipeline on a topic."""
+
+    def __init__(self, name: str, build_stage: Callable[[PipelineConfig], Any],
+                 **kwargs: Any) -> None:
+        super().__init__(name, **kwargs)
+        self._build_stage = build_stage
+        self._defaults = section_defaults(name)
+        for key, value in self._defaults.items():
+            self.declare_parameter(key, value)
+        self.declare_parameter('reliable', False, ParameterDescriptor(
+            description='reliable keep-all QoS on the sample streams (lossless replay)',
+            read_only=True))
+        self.declare_parameter('diagnostics_period_s', 1.0, ParameterDescriptor(
+            description='s between /diagnostics reports', read_only=True))
+        self.config = self._config({})
+        self.stage = build_stage(self.config)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.stream_qos = RELIABLE_ALL if self.get_parameter('reliable').value \
+            else qos_profile_sensor_data
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.health = {'batches': 0, 'samples': 0, 'sequence_gaps': 0, 'lost_samples': 0}
+        self._busy_s = 0.0
+        self._expected_sequence: int | None = None
+        self.create_timer(self.get_parameter('diagnostics_period_s').value, self._report)
+
+    def _config(self, changed: dict[str, Any]) -> PipelineConfig:
+        values = {key: self.get_parameter(key).value for key in self._defaults}
+        values.update(changed)
+        return pipeline_config_from_parameters({self.get_name(): {'ros__parameters': values}})
+
+    def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        changed = {p.name: p.value for p in params if p.name in self._defaults}
+        unknown = [p.name for p in params if p.name not in self._defaults
+                   and p.name not in (*NODE_PARAMETERS, 'use_sim_time')]
+        if unknown:
+            return SetParametersResult(successful=False,
+                                       reason=f'unknown parameter(s) {", ".join(unknown)}')
+        if not changed:
+            return SetParametersResult(successful=True)
+        try:
+            config = self._config(changed)
+            stage = self._build_stage(config)
+        except ConfigError as error:
+            return SetParametersResult(successful=False, reason=str(error))
+        self.config, self.stage = config, stage
+        self._expected_sequence = None
+        self.get_logger().info(f'parameters changed, stage restarted: {changed}')
+        return SetParametersResult(successful=True)
+
+    def track(self, first_sequence: int, count: int) -> None:
+        """Count a batch and any gap in the sequence numbers before it."""
+        expected = self._expected_sequence
+        if expected is not None and first_sequence != expected:
+            self.health['sequence_gaps'] += 1
+            self.health['lost_samples'] += max(0, first_sequence - expected)
+        self._expected_sequence = first_sequence + count
+        self.health['batches'] += 1
+        self.health['samples'] += count
+
+    def timed(self, work: Callable[[], Any]) -> Any:
+        """Run `work`, adding its duration to the processing-time statistic."""
+        start = time.perf_counter()
+        try:
+            return work()
+        finally:
+            self._busy_s += time.perf_counter() - start
+
+    def _report(self) -> None:
+        h = self.health
+        level = DiagnosticStatus.WARN if h['sequence_gaps'] else DiagnosticStatus.OK
+        message = 'sequence gaps in the input' if h['sequence_gaps'] else 'processing'
+        per_batch_ms = 1e3 * self._busy_s / h['batches'] if h['batches'] else 0.0
+        values = {**h, 'mean_processing_ms_per_batch': f'{per_batch_ms:.3f}'}
+        status = DiagnosticStatus(
+            level=level, name=f'{self.get_name()}: friction pipeline stage', message=message,
+            hardware_id='friction_wheel',
+            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self._diag_pub.publish(array)
+
+
+def run(node_type: Callable[[], Node], name: str, args: list[str] | None = None) -> None:
+    """The nodes' main(): spin until Ctrl-C; a bad parameter is one clear fatal line."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = node_type()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ConfigError as error:
+        rclpy.logging.get_logger(name).fatal(f'invalid parameters: {error}')
+        raise SystemExit(2) from None
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()

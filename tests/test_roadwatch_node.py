@@ -1,0 +1,131 @@
+"""roadwatch_node against the RoadWatch simulator on a real pseudo-terminal, over DDS."""
+
+from __future__ import annotations
+
+import math
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+import pytest
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import Temperature
+
+from roadwatch_driver.simulator import RoadWatchSimulator
+from roadwatch_driver.temperature_units import fahrenheit_to_celsius
+
+from node_processes import interrupt, start
+from topic_probe import TopicProbe
+
+PAVEMENT = '/roadwatch/pavement_temperature'
+AIR = '/roadwatch/air_temperature'
+
+
+@pytest.fixture
+def probe():
+    with TopicProbe('roadwatch_probe') as p:
+        p.record(PAVEMENT, Temperature, qos_profile_sensor_data)
+        p.record(AIR, Temperature, qos_profile_sensor_data)
+        p.record('/diagnostics', DiagnosticArray, 10)
+        yield p
+
+
+def driver(port: str, *params: str):
+    args = ['--ros-args', '-p', f'port:={port}', '-p', 'diagnostics_period_s:=0.2',
+            '-p', 'stale_timeout_s:=1.0']
+    for param in params:
+        args += ['-p', param]
+    return start('roadwatch_driver', 'roadwatch_node', *args)
+
+
+def status(probe: TopicProbe) -> DiagnosticStatus | None:
+    for array in reversed(probe.messages('/diagnostics')):
+        for item in array.status:
+            if item.name.startswith('roadwatch_node'):
+                return item
+    return None
+
+
+def values(item: DiagnosticStatus) -> dict[str, str]:
+    return {kv.key: kv.value for kv in item.values}
+
+
+def latest(probe: TopicProbe, topic: str) -> float | None:
+    messages = probe.messages(topic)
+    return messages[-1].temperature if messages else None
+
+
+def reads(probe: TopicProbe, celsius: float) -> bool:
+    """The newest pavement reading is `celsius`, within the frame's 0.1 °F resolution."""
+    value = latest(probe, PAVEMENT)
+    return value is not None and abs(value - celsius) <= 0.5 * 0.1 * 5 / 9 + 1e-9
+
+
+def test_publishes_the_temperatures_sent_in_celsius(probe, tmp_path):
+    link = str(tmp_path / 'roadwatch')
+    with RoadWatchSimulator(air_temperature_c=fahrenheit_to_celsius(20.0),
+                            pavement_temperature_c=fahrenheit_to_celsius(10.0),
+                            rate_hz=10.0, link_path=link):
+        proc = driver(link)
+        try:
+            assert probe.wait_for(lambda: len(probe.messages(PAVEMENT)) >= 5, 30)
+        finally:
+            code, out = interrupt(proc)
+    assert code == 0, out
+    # 10.0 °F and 20.0 °F are exact in the 0.1 °F frame encoding
+    assert {m.temperature for m in probe.messages(PAVEMENT)} == {fahrenheit_to_celsius(10.0)}
+    assert {m.temperature for m in probe.messages(AIR)} == {fahrenheit_to_celsius(20.0)}
+    assert probe.messages(PAVEMENT)[0].header.frame_id == 'roadwatch'
+
+
+def test_corrupt_frames_are_counted_and_never_published(probe, tmp_path):
+    link = str(tmp_path / 'roadwatch')
+    sent = fahrenheit_to_celsius(-4.0)
+    with RoadWatchSimulator(pavement_temperature_c=sent, air_temperature_c=sent, rate_hz=50.0,
+                            corrupt_ratio=0.1, link_path=link, seed=4):
+        proc = driver(link)
+        try:
+            assert probe.wait_for(
+                lambda: (s := status(probe)) is not None
+                and int(values(s)['frames_rejected']) >= 10, 30)
+        finally:
+            code, out = interrupt(proc)
+    assert code == 0, out
+    assert {m.temperature for m in probe.messages(PAVEMENT)} == {sent}
+    assert status(probe).level == DiagnosticStatus.WARN
+
+
+def test_silence_makes_the_reading_invalid_and_port_loss_recovers(probe, tmp_path):
+    link = str(tmp_path / 'roadwatch')
+    with RoadWatchSimulator(pavement_temperature_c=-12.0, rate_hz=10.0,
+                            link_path=link) as sim:
+        proc = driver(link)
+        try:
+            assert probe.wait_for(lambda: reads(probe, -12.0), 30)
+            sim.set_silent(True)
+            assert probe.wait_for(lambda: math.isnan(latest(probe, PAVEMENT)), 5)
+            assert status(probe).level == DiagnosticStatus.ERROR
+            sim.set_silent(False)
+            assert probe.wait_for(lambda: reads(probe, -12.0), 5)
+            sim.vanish()  # the USB adapter unplugged
+            assert probe.wait_for(lambda: values(status(probe)).get('disconnects') == '1', 5)
+            sim.set_temperatures(pavement_temperature_c=-15.0)
+            sim.reappear()
+            assert probe.wait_for(lambda: reads(probe, -15.0), 10)
+            assert probe.wait_for(lambda: values(status(probe))['reconnects'] == '1', 2)
+        finally:
+            code, out = interrupt(proc)
+    assert code == 0, out
+
+
+def test_a_missing_port_is_reported_and_retried_without_a_traceback(probe, tmp_path):
+    link = str(tmp_path / 'not_plugged_in')
+    proc = driver(link)
+    try:
+        assert probe.wait_for(lambda: (s := status(probe)) is not None
+                              and s.level == DiagnosticStatus.ERROR, 30)
+        assert 'does not exist' in status(probe).message
+        with RoadWatchSimulator(pavement_temperature_c=-3.0, rate_hz=10.0, link_path=link):
+            assert probe.wait_for(lambda: reads(probe, -3.0), 15)
+    finally:
+        code, out = interrupt(proc)
+    assert code == 0, out
+    assert 'does not exist' in out and 'Traceback' not in out
