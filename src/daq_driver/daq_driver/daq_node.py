@@ -105,8 +105,7 @@ class DaqNode(Node):
         self._sequence = 0
         self._next: SampleBlock | None = None
         self._data_t0: float | None = None
-        self._wall_t0 = time.monotonic()
-        self._ros_t0 = self.get_clock().now().nanoseconds * 1e-9
+        self._wall_t0 = self._ros_t0 = 0.0  # set by _start_clock at the first sample
         self._ended = False
         self._counts = {'samples': 0, 'dropped_samples': 0, 'saturated_samples': 0,
                         'non_finite_samples': 0, 'batches': 0}
@@ -230,8 +229,7 @@ class DaqNode(Node):
                 recorded = self._source_name in ('csv', 'bag') or self._rate_factor == 0.0
                 if recorded and not self._listeners_ready():
                     return
-                self._data_t0 = float(block.time_s[0])
-                self._wall_t0 = time.monotonic()
+                self._start_clock(block, acquired=False)
             if self._rate_factor != 0.0:  # at 0, reliable keep-all QoS holds every sample
                 # until each subscriber has it and blocks the publisher when one lags
                 due = self._wall_t0 + (block.time_s[-1] - self._data_t0) / self._rate_factor
@@ -239,6 +237,15 @@ class DaqNode(Node):
                     return
             self._next = None
             self._publish(block)
+
+    def _start_clock(self, block: SampleBlock, acquired: bool) -> None:
+        """Anchor data time to the wall and ROS clocks at the first sample; the stamps
+        then follow the data's own timing. A paced source's first sample is "acquired"
+        now; a hardware block has already been acquired, its last sample just now."""
+        self._data_t0 = float(block.time_s[0])
+        self._wall_t0 = time.monotonic()
+        already = block.time_s[-1] - block.time_s[0] if acquired else 0.0
+        self._ros_t0 = self.get_clock().now().nanoseconds * 1e-9 - already
 
     def _listeners_ready(self) -> bool:
         """Enough subscribers matched, for long enough that they have matched us too."""
@@ -266,7 +273,7 @@ class DaqNode(Node):
                 self.get_logger().error(f'acquisition stopped: {item}')
             elif item is not None:
                 if self._data_t0 is None:
-                    self._data_t0 = float(item.time_s[0])
+                    self._start_clock(item, acquired=True)
                 self._publish(item)
 
     def _publish(self, block: SampleBlock) -> None:

@@ -79,6 +79,8 @@ TRANSITIONS = {
     'wet_slush': 'wet_to_slush',
 }
 TARGET_TRANSITIONS = ('skid_pad', 'packed_snow')
+LOW_FRICTION_MU = 0.6
+"""Physical low-friction level: the transition zones are where the true mu crosses it."""
 BATCH = 4096
 SETTLE_S = 2.0
 """Steady segments exclude this long after any change of the true mu (see steady_mask)."""
@@ -398,7 +400,7 @@ def delay_section(
     transitions: Sequence[str] = tuple(TRANSITIONS), keep: bool = True,
 ) -> DelayResult:
     fs = config.sample_rate_hz
-    threshold = config.detector.mu_threshold
+    threshold = LOW_FRICTION_MU
     delays: dict[tuple[str, int], list[float]] = {}
     pre_low: dict[tuple[str, int], int] = {}
     steady = []
