@@ -30,6 +30,7 @@ import yaml
 from applicator_control.qos import COMMAND_QOS, EVENT_QOS, STATE_QOS
 from daq_driver.route_features import surface_mu
 from daq_driver.scenario import load_scenario
+from daq_driver.units import mph_to_mps
 from friction_msgs.msg import (
     ApplicationCommand,
     ApplicatorState,
@@ -71,6 +72,9 @@ MATCHED_TOPICS = {
 }
 SETTLE_S = 1.0
 """s after the graph looks matched from here, so every node has matched its peers too."""
+LEAD_IN_S = 4.0
+"""s of extra road before a scenario's first stretch: a new DDS participant can take
+up to a few seconds (the others' announcement period) to be matched by everyone."""
 
 
 @dataclass(frozen=True)
@@ -81,15 +85,21 @@ class Stretch:
     length_m: float
 
 
-def write_scenario(path: Path, speed_mph: float, stretches: Sequence[Stretch],
-                   transition_m: float = 2.0, seed: int = 7) -> Path:
-    """A constant-speed scenario over `stretches`, `transition_m` between surfaces."""
-    surfaces = [{'surface': s.surface, 'length_m': s.length_m} for s in stretches]
+def write_scenario(path: Path, speed_mph: float, stretches: Sequence[Stretch], *, seed: int,
+                   lead_in_s: float = LEAD_IN_S, transition_m: float = 2.0) -> Path:
+    """A constant-speed scenario over `stretches`, `transition_m` between surfaces.
+
+    The first stretch is lengthened by `lead_in_s` of driving: the sim source streams
+    from the moment daq_node starts, before discovery has matched it with every node.
+    """
+    lead_in_m = lead_in_s * mph_to_mps(speed_mph)
+    surfaces = [{'surface': s.surface, 'length_m': s.length_m + (0.0 if i else lead_in_m)}
+                for i, s in enumerate(stretches)]
     for surface in surfaces[1:]:
         surface['transition_m'] = transition_m
     scenario = {
         'name': path.stem, 'seed': seed, 'speed_unit': 'mph', 'speed': {'constant': speed_mph},
-        'route_length_m': sum(s.length_m for s in stretches), 'roughness': 'average',
+        'route_length_m': sum(s['length_m'] for s in surfaces), 'roughness': 'average',
         'surfaces': surfaces,
     }
     path.write_text(yaml.safe_dump(scenario, sort_keys=False), encoding='utf-8')
@@ -248,7 +258,11 @@ class WheelTrack:
                         x)
 
     def time_at(self, position_m: float) -> float:
-        """ROS time (s) at which the wheel reached `position_m`."""
+        """ROS time (s) at which the wheel reached `position_m` (the inverse of position)."""
+        if position_m < self.position_m[0]:
+            return float(self.time_s[0] - (self.position_m[0] - position_m) / self._speed[0])
+        if position_m > self.position_m[-1]:
+            return float(self.time_s[-1] + (position_m - self.position_m[-1]) / self._speed[-1])
         return float(np.interp(position_m, self.position_m, self.time_s))
 
 
@@ -322,12 +336,21 @@ def spreader_coverage(run: GraphRun, scenario: Path, wheel_to_spreader_m: float,
     return Coverage(low, treated, _length(low), _length(treated), _overlap(treated, low))
 
 
+MATCH_WINDOW_S = 2.0
+"""A decision up to this long after a true edge of its direction belongs to that edge."""
+
+
 @dataclass(frozen=True)
 class DetectorEdge:
-    """One low-friction decision of the change detector against the true road edge."""
+    """One low-friction decision of the change detector against the true road edge.
+
+    `road_edge_m` is None for a spurious decision (no true edge of its direction in the
+    `MATCH_WINDOW_S` before it); the delays are then NaN.
+    """
 
     low_friction: bool
-    road_edge_m: float
+    wheel_m: float
+    road_edge_m: float | None
     decision_delay_s: float
     """From the wheel crossing the true edge to the sample the decision holds from."""
     crossing_error_s: float
@@ -335,20 +358,19 @@ class DetectorEdge:
 
 
 def detector_edges(run: GraphRun, low_friction: Intervals) -> list[DetectorEdge]:
-    """Each decision event paired with the nearest true edge of the same direction."""
+    """Each decision event, paired with the true edge (μ threshold crossing) it reacts to."""
     track = WheelTrack(run.samples)
-    starts = [a for a, _ in low_friction]
-    ends = [b for _, b in low_friction]
     edges: list[DetectorEdge] = []
     for event in sorted(run.events, key=lambda e: e.sequence):
         decided = track.t0 + event.sequence / track.rate
         crossed = track.t0 + event.change_sequence / track.rate
-        candidates = starts if event.low_friction else ends
-        if not candidates:
+        true_edges = [a if event.low_friction else b for a, b in low_friction]
+        recent = [x for x in true_edges if 0.0 <= decided - track.time_at(x) <= MATCH_WINDOW_S]
+        wheel_m = float(track.position(decided))
+        if not recent:
+            edges.append(DetectorEdge(event.low_friction, wheel_m, None, math.nan, math.nan))
             continue
-        wheel_m = float(track.position(crossed))
-        road_edge = min(candidates, key=lambda x: abs(x - wheel_m))
-        true_time = track.time_at(road_edge)
-        edges.append(DetectorEdge(event.low_friction, road_edge, decided - true_time,
-                                  crossed - true_time))
+        true_time = track.time_at(recent[-1])
+        edges.append(DetectorEdge(event.low_friction, wheel_m, recent[-1],
+                                  decided - true_time, crossed - true_time))
     return edges

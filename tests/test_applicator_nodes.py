@@ -116,7 +116,7 @@ def feed_cold_icy_road(probe: TopicProbe, seconds: float) -> None:
     end = time.monotonic() + seconds
     while time.monotonic() < end:
         now = clock.now().to_msg()
-        estimate = FrictionEstimate(mu=0.15, valid=True)
+        estimate = FrictionEstimate(mu=[0.15] * 20, valid=[True] * 20, sample_rate=400.0)
         estimate.header.stamp = now
         estimates.publish(estimate)
         temp = Temperature(temperature=-12.2)  # 10 °F

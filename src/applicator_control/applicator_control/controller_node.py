@@ -193,10 +193,11 @@ class ControllerNode(Node):
     def _inputs(self, now: float) -> ControlInputs:
         estimate, temperature = self._estimate, self._temperature
         mu, mu_valid = float('nan'), False
-        if estimate is not None:
-            mu = estimate.mu
-            mu_valid = estimate.valid and now - _seconds(estimate.header.stamp) \
-                <= self._estimate_timeout
+        if estimate is not None and len(estimate.mu) and estimate.sample_rate > 0.0:
+            last = _seconds(estimate.header.stamp) + (len(estimate.mu) - 1) \
+                / estimate.sample_rate  # the newest sample of the batch
+            mu = float(estimate.mu[-1])
+            mu_valid = bool(estimate.valid[-1]) and now - last <= self._estimate_timeout
         pavement_c, age = None, float('inf')
         if temperature is not None:
             pavement_c = temperature.temperature

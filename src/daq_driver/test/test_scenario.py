@@ -184,7 +184,7 @@ def test_long_drive_keeps_its_events_when_run_longer() -> None:
 
 
 def test_resolve_by_name_and_unknown_name() -> None:
-    assert SCENARIO_DIR in default_scenario_dirs()
-    assert resolve_scenario("wet_to_slush") == SCENARIO_DIR / "wet_to_slush.yaml"
+    found = resolve_scenario("wet_to_slush")  # from the source tree or the install
+    assert found.name == "wet_to_slush.yaml" and found.parent in default_scenario_dirs()
     with pytest.raises(ScenarioError, match=r"not found; shipped: .*skid_pad_30mph"):
         resolve_scenario("moon_base")

@@ -9,8 +9,10 @@
 
 filter_node:
   ros__parameters:
-    filter_type: biased_qmf           # [-] butterworth | hann_mean | biased_qmf | accel_aided
-                                      #     (section 1.4; 2.3.2 recommends the biased QMF)
+    filter_type: fused                # [-] butterworth | hann_mean | biased_qmf | accel_aided |
+                                      #     fused (section 1.4; 2.3.2 recommends the biased QMF;
+                                      #     fused = Hann mean + speed-aware QMF variance term,
+                                      #     lower noise and bias in the benchmark, README.md)
     butterworth:                      # baseline linear low-pass (section 1.4.1)
       order: 2                        # [-] filter order (Figure 1.5: 2nd order)
       cutoff_hz: 1.0                  # [Hz] cut-off (Table 1.2 comparison uses 1 Hz)
@@ -33,6 +35,13 @@ filter_node:
       secondary_window_s: 0.25        # [s] secondary Hann-weighted mean
       min_accel_var_m2ps4: 1.0e-6     # [(m/s^2)^2] regularises the scale estimate
       accel_mean_time_constant_s: 10.0  # [s] long-run accel mean removed (gravity, offset)
+    fused:                            # Hann mean + QMF variance term (eq. 1.5, fused.py)
+      window_s: 0.15                  # [s] Hann window of the mean and variance
+      variance_gain: 0.8              # [-] gamma: y = m + gamma (v_ref / v) (s^2 - s_n^2) / m
+      reference_speed_mps: 13.4       # [m/s] v_ref (30 mph) at which gamma applies
+      min_speed_mps: 2.0              # [m/s] speeds below count as this in v_ref / v
+      noise_variance_n2: 225.0        # [N^2] load-cell noise variance s_n^2 (15 N rms)
+      max_correction: 1.0             # [-] variance term at most this share of the mean
     friction:                         # mu = F_lat / F_N (eq. 1.1)
       normal_force_n: 1500.0          # [N] normal force of the pneumatic dashpot (1.2.2)
       sigma_window_s: 0.5             # [s] window of the standard error of mu
@@ -51,16 +60,19 @@ steering_compensation_node:
     lag_step_s: 0.01                  # [s] lag grid step
     delay_time_constant_s: 10.0       # [s] forgetting time of the lag co-moments
     initial_scale_n_per_mps2: 0.0     # [N/(m/s^2)] scale at start ("initial value", 2.2)
-    scale_time_constant_s: 120.0      # [s] slow scale adaptation ("long period", 2.2)
-    scale_prior_accel_std_mps2: 0.3   # [m/s^2] accel spread below which scale stays initial
+    scale_time_constant_s: 30.0       # [s] scale adaptation ("long period", 2.2; follows
+                                      #     speed changes, the scale goes as 1/v^2)
+    scale_prior_accel_std_mps2: 0.05  # [m/s^2] accel spread below which scale stays initial
     update_period_s: 0.02             # [s] lag/scale update period (section 1.4.3 allows)
 
 change_detector_node:
   ros__parameters:                    # change detection (section 1.4.5)
     method: lrt                       # [-] lrt (eq. 1.12-1.13) | cusum
     variance_mode: reference          # [-] reference: test the level; window: level+spread
-    threshold: 30.0                   # [-] likelihood-ratio threshold on Lambda (eq. 1.13)
-    test_window_s: 0.25               # [s] recent window of the MLE theta (eq. 1.13)
+    threshold: 45.0                   # [-] likelihood-ratio threshold on Lambda (eq. 1.13)
+    test_window_s: 0.75               # [s] recent window of the MLE theta (eq. 1.13); also the
+                                      #     level decided on after a change (benchmark: zero
+                                      #     false decisions at 20-50 mph, README.md)
     reference_time_constant_s: 5.0    # [s] forgetting time of the reference theta_r
     min_reference_s: 1.0              # [s] reference length needed before a change fires
     decorrelation_s: 0.05             # [s] spacing of effectively independent samples

@@ -56,8 +56,8 @@ class ChangeDetectorConfig:
 
     method: str = 'lrt'
     variance_mode: str = 'reference'
-    threshold: float = 30.0
-    test_window_s: float = 0.25
+    threshold: float = 45.0
+    test_window_s: float = 0.75
     reference_time_constant_s: float = 5.0
     min_reference_s: float = 1.0
     decorrelation_s: float = 0.05
@@ -296,7 +296,9 @@ class ChangeDetector:
             cusum = None
         else:
             armed = established & ctx.v[pos:]
-            deviation = (ctx.y[pos:] - ref_mean) / np.sqrt(ref_variance)
+            with np.errstate(over='ignore', invalid='ignore'):
+                deviation = (ctx.y[pos:] - ref_mean) / np.sqrt(ref_variance)
+            deviation = np.nan_to_num(deviation, nan=0.0, posinf=1e300, neginf=-1e300)
             cusum = self._cusum_sums(np.where(armed, deviation, 0.0), armed)
             stat = cusum.max(axis=0)
         fire = armed & (stat > self._threshold)

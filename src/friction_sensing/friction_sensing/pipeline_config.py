@@ -37,7 +37,7 @@ def _check_sections(config: object) -> None:
 class FilterConfig:
     """Which force filter runs (section 1.4) and the parameters of each."""
 
-    filter_type: str = 'biased_qmf'
+    filter_type: str = 'fused'
     butterworth: ButterworthConfig = field(default_factory=ButterworthConfig)
     hann_mean: HannMeanConfig = field(default_factory=HannMeanConfig)
     biased_qmf: BiasedQmfConfig = field(default_factory=BiasedQmfConfig)

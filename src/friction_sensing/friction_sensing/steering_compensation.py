@@ -53,8 +53,8 @@ class SteeringCompensationConfig:
     lag_step_s: float = 0.01
     delay_time_constant_s: float = 10.0
     initial_scale_n_per_mps2: float = 0.0
-    scale_time_constant_s: float = 120.0
-    scale_prior_accel_std_mps2: float = 0.3
+    scale_time_constant_s: float = 30.0
+    scale_prior_accel_std_mps2: float = 0.05
     update_period_s: float = 0.02
 
     def __post_init__(self) -> None:

@@ -33,24 +33,47 @@ def test_log_likelihood_matches_scipy_gaussian():
     assert got == pytest.approx(expected, rel=1e-12)
 
 
+FAST = {'threshold': 30.0, 'test_window_s': 0.25}
+"""A short test window: the mechanics below are easier to time with it."""
+
+
 @pytest.mark.parametrize('method', ['lrt', 'cusum'])
 def test_fires_once_on_a_step(method):
     mu = filtered_mu([(0.8, 30.0), (0.3, 30.0)], seed=1)
-    out = ChangeDetector(ChangeDetectorConfig(method=method), FS).process(mu)
+    out = ChangeDetector(ChangeDetectorConfig(method=method, **FAST), FS).process(mu)
     assert len(out.events) == 1
     event = out.events[0]
-    # The 100-sample smoothing alone needs 125 ms to pass half of the step.
-    assert 0 <= event.index - 30 * FS <= 0.15 * FS
+    # One event: the decision change, within 300 ms of the step (the 100-sample smoothing
+    # alone needs 125 ms to pass half of it), placed back near the step itself.
+    assert 0 < event.index - 30 * FS <= 0.3 * FS
+    assert abs(event.change_index - 30 * FS) <= 0.2 * FS
+    assert event.change_index < event.index
+    assert event.low_friction is True
     assert event.mu_before == pytest.approx(0.8, abs=0.01)
-    assert event.mu_after < event.mu_before
+    assert event.mu_after < 0.6
     assert event.statistic > event.threshold
     assert event.method == method
-    # Decision: low friction from the post-change level, within 300 ms.
     switch = np.flatnonzero(np.diff(out.low_friction.astype(int)))
-    assert switch.size == 1
-    assert 0 < switch[0] - 30 * FS <= 0.3 * FS
+    assert switch.size == 1 and switch[0] + 1 == event.index
     assert np.all(out.low_friction[int(31 * FS) :])
     assert out.level[-1] == pytest.approx(0.3, abs=0.01)
+
+
+def test_onset_is_moved_back_by_the_filter_delay():
+    mu = filtered_mu([(0.8, 30.0), (0.3, 30.0)], seed=1)
+    config = ChangeDetectorConfig(**FAST)
+    plain = ChangeDetector(config, FS).process(mu).events[0]
+    lagged = ChangeDetector(config, FS, onset_lag_samples=50).process(mu).events[0]
+    assert lagged.index == plain.index
+    assert lagged.change_index == plain.change_index - 50
+
+
+def test_default_detector_decides_a_step_within_a_second():
+    mu = filtered_mu([(0.8, 30.0), (0.3, 30.0)], seed=1)
+    out = ChangeDetector(ChangeDetectorConfig(), FS).process(mu)
+    assert len(out.events) == 1
+    assert 0 < out.events[0].index - 30 * FS <= 1.0 * FS
+    assert out.events[0].low_friction
 
 
 @pytest.mark.parametrize('method', ['lrt', 'cusum'])
@@ -70,22 +93,26 @@ def test_lrt_statistic_is_small_on_stationary_noise():
 
 def test_window_variance_mode_reacts_to_a_spread_change():
     # Same level, spread 0.02 -> 0.07: only the "window" mode (theta with the window's
-    # own MLE variance) sees a change.
+    # own MLE variance) sees a change; the decision stays high in both.
     mu = filtered_mu([(0.8, 20.0)], seed=4, noise=0.02)
     rng = np.random.default_rng(5)
     mu = np.r_[mu, 0.8 + 0.07 * rng.standard_normal(int(5 * FS))]
-    reference = ChangeDetector(ChangeDetectorConfig(), FS).process(mu)
-    window = ChangeDetector(ChangeDetectorConfig(variance_mode='window'), FS).process(mu)
-    assert reference.events == []
-    assert len(window.events) >= 1
-    assert 0 <= window.events[0].index - 20 * FS <= 0.25 * FS
+    config = ChangeDetectorConfig(**FAST)
+    reference = ChangeDetector(config, FS).process(mu)
+    window = ChangeDetector(replace(config, variance_mode='window'), FS).process(mu)
+    assert reference.statistic.max() < config.threshold
+    fired = np.flatnonzero(window.statistic > config.threshold)
+    assert fired.size and 0 <= fired[0] - 20 * FS <= 0.25 * FS
+    assert reference.events == [] and window.events == []
 
 
 def test_hysteresis_keeps_decision_between_thresholds():
     # Low at 0.3, then 0.62 (between 0.6 on and 0.65 off): stays low; 0.8 releases it.
     mu = filtered_mu([(0.8, 10.0), (0.3, 10.0), (0.62, 10.0), (0.8, 10.0)], seed=6, noise=0.005)
-    out = ChangeDetector(ChangeDetectorConfig(), FS).process(mu)
-    assert len(out.events) == 3
+    out = ChangeDetector(ChangeDetectorConfig(**FAST), FS).process(mu)
+    assert [e.low_friction for e in out.events] == [True, False]
+    assert out.events[1].mu_before == pytest.approx(0.62, abs=0.01)
+    assert out.events[1].mu_after > 0.65
     assert out.low_friction[int(19 * FS) : int(30 * FS)].all()
     assert not out.low_friction[int(31 * FS) :].any()
     assert np.count_nonzero(np.diff(out.low_friction.astype(int))) == 2
@@ -121,9 +148,11 @@ def test_batch_split_invariance(cuts, method):
     mu = filtered_mu([(0.8, 6.0), (0.3, 4.0), (0.9, 10.0)], seed=9)[:8000]
     valid = np.ones(mu.size, bool)
     valid[3000:3100] = False
-    config = ChangeDetectorConfig(method=method, min_dwell_s=0.5, min_reference_s=0.5)
-    whole = ChangeDetector(config, FS).process(mu, valid)
-    stage = ChangeDetector(config, FS)
+    config = ChangeDetectorConfig(
+        method=method, min_dwell_s=0.5, min_reference_s=0.5, **FAST
+    )
+    whole = ChangeDetector(config, FS, onset_lag_samples=30).process(mu, valid)
+    stage = ChangeDetector(config, FS, onset_lag_samples=30)
     parts = [
         stage.process(m, v) for m, v in zip(np.split(mu, cuts), np.split(valid, cuts), strict=True)
     ]
@@ -135,9 +164,12 @@ def test_batch_split_invariance(cuts, method):
         field = getattr(whole, name)
         np.testing.assert_allclose(joined, field, rtol=1e-9, atol=1e-12)
     events = [e for p in parts for e in p.events]
-    assert [e.index for e in events] == [e.index for e in whole.events]
-    assert len(whole.events) == 2
+    assert [(e.index, e.change_index, e.low_friction, e.method) for e in events] == [
+        (e.index, e.change_index, e.low_friction, e.method) for e in whole.events
+    ]
+    assert [e.low_friction for e in whole.events] == [True, False]
     for a, b in zip(events, whole.events, strict=True):
+        assert a.mu_before == pytest.approx(b.mu_before, rel=1e-9)
         assert a.mu_after == pytest.approx(b.mu_after, rel=1e-9)
         assert a.statistic == pytest.approx(b.statistic, rel=1e-9)
 

@@ -61,10 +61,12 @@ def test_low_speed_and_flags_make_samples_invalid():
     run = drive(10.0, 100.0, seed=2)
     run['speed_mps'][2000:2400] = 0.5
     flags = np.zeros(4000, np.int64)
-    flags[3000:3400] = 4
+    flags[3000:3400] = 1  # SATURATED
+    flags[600:1000] = 4 | 16  # DROPOUT_BEFORE, TIME_NOT_INCREASING: informational only
     out = FrictionPipeline().process(**run, flags=flags)
     assert not out.valid[2000:2400].any()
     assert out.valid[1000:2000].all()
+    assert out.valid[600:1000].all()
     assert not out.valid[3200:3400].any()  # more than half of the 0.5 s window flagged
     assert np.all(np.isfinite(out.mu)) and np.all(np.isfinite(out.filtered_force_n))
     assert not out.low_friction.any()

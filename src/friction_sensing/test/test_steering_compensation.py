@@ -1,5 +1,7 @@
 """Steering compensation with the lateral accelerometer (section 2.2)."""
 
+from dataclasses import replace
+
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
@@ -28,9 +30,13 @@ def steering_run(seconds, lag, scale, seed, steer_std=1.5):
     return 1200.0 + injected + noise, accel, injected, noise
 
 
+SLOW = SteeringCompensationConfig(scale_time_constant_s=120.0, scale_prior_accel_std_mps2=0.3)
+"""A slow, strongly regularised scale: the prior's effect below is easy to compute."""
+
+
 def test_removes_an_injected_scaled_and_delayed_acceleration_component():
     force, accel, injected, noise = steering_run(240.0, 40, 80.0, seed=1)
-    out = SteeringCompensator(SteeringCompensationConfig(), FS).process(force, accel)
+    out = SteeringCompensator(SLOW, FS).process(force, accel)
     settled = slice(int(60 * FS), None)
     residual = out.force_n - 1200.0 - noise
     assert residual[settled].std() < 0.25 * injected[settled].std()
@@ -53,9 +59,18 @@ def test_negative_lags_delay_the_output():
 
 def test_scale_stays_at_initial_value_when_driving_straight():
     force, accel, _, _ = steering_run(60.0, 0, 0.0, seed=3, steer_std=0.01)
-    config = SteeringCompensationConfig(initial_scale_n_per_mps2=25.0)
+    config = replace(SLOW, initial_scale_n_per_mps2=25.0)
     out = SteeringCompensator(config, FS).process(force, accel)
     assert np.all(np.abs(out.scale - 25.0) < 1.0)
+
+
+def test_default_scale_adapts_within_a_minute():
+    force, accel, injected, noise = steering_run(90.0, 40, 80.0, seed=6)
+    out = SteeringCompensator(SteeringCompensationConfig(), FS).process(force, accel)
+    settled = slice(int(45 * FS), None)
+    assert np.median(out.scale[settled]) == pytest.approx(80.0, rel=0.1)
+    residual = out.force_n - 1200.0 - noise
+    assert residual[settled].std() < 0.3 * injected[settled].std()
 
 
 def test_bad_force_samples_are_held_and_reported_bad():

@@ -1,0 +1,81 @@
+"""Bad parameters give one clear message at start-up, or a rejected set at runtime.
+
+Never a traceback: a user on the truck must see what to fix.
+"""
+
+from __future__ import annotations
+
+import pytest
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
+
+from node_processes import interrupt, start, wait_until
+from topic_probe import TopicProbe
+
+START_UP_CASES = [
+    ('friction_sensing', 'filter_node', 'biased_qmf.window_s:=-0.25', 'window_s'),
+    ('friction_sensing', 'filter_node', 'filter_type:=kalman', 'filter_type'),
+    ('friction_sensing', 'change_detector_node', 'mu_threshold:=1.5', 'mu_threshold'),
+    ('friction_sensing', 'steering_compensation_node', 'lag_max_s:=-1.0', 'lag'),
+    ('daq_driver', 'daq_node', 'source:=floppy', "unknown source 'floppy'"),
+    ('applicator_control', 'relay_node', 'backend:=solenoid', "unknown relay backend"),
+    ('applicator_control', 'controller_node', 'material:=gravel', 'gravel'),
+    ('roadwatch_driver', 'roadwatch_node', 'stale_timeout_s:=-1.0', 'timeout_s'),
+]
+
+
+@pytest.mark.parametrize(('package', 'node', 'param', 'expected'), START_UP_CASES,
+                         ids=[f'{c[1]}-{c[2].split(":=")[0]}' for c in START_UP_CASES])
+def test_a_bad_parameter_stops_the_node_with_a_clear_message(package, node, param, expected):
+    proc = start(package, node, '--ros-args', '-p', param)
+    out, _ = proc.communicate(timeout=60)
+    assert proc.returncode != 0, out
+    assert expected in out, out
+    assert 'Traceback' not in out, out
+
+
+RUNTIME_CASES = [
+    ('friction_sensing', 'filter_node', Parameter('biased_qmf.window_s', value=-1.0)),
+    ('friction_sensing', 'change_detector_node', Parameter('mu_threshold', value=1.2)),
+    ('applicator_control', 'controller_node', Parameter('mu_on_below', value=0.9)),
+    ('daq_driver', 'daq_node', Parameter('calibration.lateral_force.gain', value=0.0)),
+]
+
+
+@pytest.mark.parametrize(('package', 'node', 'parameter'), RUNTIME_CASES,
+                         ids=[f'{c[1]}-{c[2].name}' for c in RUNTIME_CASES])
+def test_a_bad_runtime_change_is_rejected_and_the_node_keeps_running(package, node, parameter):
+    proc = start(package, node)
+    try:
+        with TopicProbe('parameter_probe') as probe:
+            client = probe.node.create_client(SetParameters, f'/{node}/set_parameters')
+            assert client.wait_for_service(timeout_sec=30)
+            request = SetParameters.Request(parameters=[parameter.to_parameter_msg()])
+            future = client.call_async(request)
+            assert probe.wait_for(future.done, 10)
+            result = future.result().results[0]
+            assert not result.successful
+            assert result.reason, 'a rejected change must say why'
+            assert proc.poll() is None, 'the node must survive a rejected change'
+    finally:
+        code, out = interrupt(proc)
+    assert code == 0, out
+    assert 'Traceback' not in out
+
+
+def test_a_good_runtime_change_is_accepted():
+    proc = start('friction_sensing', 'change_detector_node')
+    try:
+        with TopicProbe('parameter_probe') as probe:
+            client = probe.node.create_client(SetParameters, '/change_detector_node/'
+                                              'set_parameters')
+            assert client.wait_for_service(timeout_sec=30)
+            value = ParameterMsg(name='mu_threshold',
+                                 value=Parameter('x', value=0.55).to_parameter_msg().value)
+            future = client.call_async(SetParameters.Request(parameters=[value]))
+            assert wait_until(future.done, 10)
+            assert future.result().results[0].successful, future.result().results[0].reason
+    finally:
+        code, out = interrupt(proc)
+    assert code == 0, out
