@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import time
 
-from _paths import isolate_dds  # also puts scripts/ and tests/ on sys.path
 import numpy as np
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
@@ -22,6 +21,7 @@ from daq_driver.scenario import load_scenario, resolve_scenario
 from daq_driver.wheel_simulator import WheelSimulator
 from friction_msgs.msg import FrictionEstimate, WheelSamples
 
+from _paths import isolate_dds  # also puts scripts/ and tests/ on sys.path
 from node_processes import interrupt, start
 from topic_probe import TopicProbe
 

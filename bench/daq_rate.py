@@ -12,13 +12,13 @@ from __future__ import annotations
 import argparse
 import time
 
-from _paths import isolate_dds  # also puts scripts/ and tests/ on sys.path
 import numpy as np
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
 
 from friction_msgs.msg import WheelSamples
 
+from _paths import isolate_dds  # also puts scripts/ and tests/ on sys.path
 from node_processes import interrupt, start
 from topic_probe import TopicProbe
 

@@ -16,16 +16,7 @@ import time
 import rclpy
 
 from node_processes import interrupt, start, wait_until
-
-GRAPH = (
-    ('daq_driver', 'daq_node'),
-    ('friction_sensing', 'steering_compensation_node'),
-    ('friction_sensing', 'filter_node'),
-    ('friction_sensing', 'change_detector_node'),
-    ('roadwatch_driver', 'roadwatch_node'),
-    ('applicator_control', 'controller_node'),
-    ('applicator_control', 'relay_node'),
-)
+from snowplow_graph import GRAPH
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:

@@ -97,9 +97,11 @@ class ChangeEvent:
     index: int
     """Absolute sample index (0 = first sample processed) from which the decision holds."""
     change_index: int
-    """Estimated absolute sample index where the change began (the wheel crossing): the
-    start of the LRT test window or the last zero of the CUSUM that fired, moved back by
-    the force filter's delay (``onset_lag_samples``)."""
+    """Estimated absolute sample index where the change began (the wheel crossing): for
+    the LRT the step position that explains the test-window mean (window mean moved by
+    the share (k - k0) / window from the reference to the current value), for the CUSUM
+    its last zero before the alarm; moved back by the force filter's delay
+    (``onset_lag_samples``)."""
     mu_before: float
     mu_after: float
     statistic: float
@@ -313,7 +315,12 @@ class ChangeDetector:
             zeros = np.maximum(np.maximum.accumulate(zeros, axis=1), self._cusum_zero[:, None])
         if fire.any():
             if zeros is None:
-                onset = int(time[stop]) - self._window + 1
+                # a step at k0 inside the window moves the window mean by the share
+                # (k - k0) / window of the way from the reference to the current value
+                shift = ctx.y[pos + stop] - ref_mean[stop]
+                moved = test_mean[stop] - ref_mean[stop]
+                share = float(np.clip(moved / shift, 0.0, 1.0)) if shift != 0 else 1.0
+                onset = int(time[stop]) - round(share * self._window) + 1
             else:
                 onset = int(zeros[int(np.argmax(cusum[:, stop])), stop]) + 1
             return pos + stop, float(ref_mean[stop]), onset

@@ -1,0 +1,16 @@
+"""The nodes of the snowplow graph, in start-up order, as (package, executable).
+
+One list for everything that starts the whole graph: the demo, the workspace tests and
+the launch file for truck users. The offline piezo analysis is not part of it.
+"""
+
+GRAPH: tuple[tuple[str, str], ...] = (
+    ('friction_sensing', 'steering_compensation_node'),
+    ('friction_sensing', 'filter_node'),
+    ('friction_sensing', 'change_detector_node'),
+    ('roadwatch_driver', 'roadwatch_node'),
+    ('applicator_control', 'controller_node'),
+    ('applicator_control', 'relay_node'),
+    ('daq_driver', 'daq_node'),
+)
+"""The DAQ starts last: a recorded source then finds its subscribers waiting."""
