@@ -20,6 +20,7 @@ import subprocess
 import time
 
 from ament_index_python.packages import get_package_share_directory
+from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 from rclpy.qos import qos_profile_sensor_data
@@ -41,17 +42,12 @@ from roadwatch_driver.simulator import RoadWatchSimulator
 from roadwatch_driver.temperature_units import fahrenheit_to_celsius
 
 from node_processes import interrupt, start, wait_until
+from snowplow_graph import GRAPH
 from topic_probe import TopicProbe
 
-NODES = (
-    ('friction_sensing', 'steering_compensation_node'),
-    ('friction_sensing', 'filter_node'),
-    ('friction_sensing', 'change_detector_node'),
-    ('roadwatch_driver', 'roadwatch_node'),
-    ('applicator_control', 'controller_node'),
-    ('applicator_control', 'relay_node'),
-)
-"""The graph apart from daq_node, which is started last."""
+DAQ = ('daq_driver', 'daq_node')
+NODES = tuple(node for node in GRAPH if node != DAQ)
+"""The graph apart from daq_node, which is started once they are matched."""
 
 SAMPLES = '/friction_wheel/samples'
 STATE = '/applicator/state'
@@ -158,8 +154,7 @@ def run_graph(scenario: Path, pavement_f: float, workdir: Path, *, timeout_s: fl
             _wait(procs, lambda: _matched(probe) and bool(probe.messages(PAVEMENT))
                   and bool(probe.messages(STATE)), 60.0, 'the graph to match')
             time.sleep(SETTLE_S)
-            procs['daq_node'] = start('daq_driver', 'daq_node', '--ros-args',
-                                      '-p', f'sim.scenario:={scenario}')
+            procs[DAQ[1]] = start(*DAQ, '--ros-args', '-p', f'sim.scenario:={scenario}')
             expected = _sample_count(scenario)
             _wait(procs, lambda: _received(probe) >= expected or _quiet(probe, 2.0),
                   timeout_s, f'{expected} samples')
@@ -197,6 +192,7 @@ def _matched(probe: TopicProbe) -> bool:
 
 
 def _sample_count(scenario: Path) -> int:
+    """Samples of a constant-speed scenario (as `write_scenario` writes them)."""
     loaded = load_scenario(scenario)
     return math.floor(loaded.route_length_m / loaded.speed.speeds_mps[0]
                       * loaded.sample_rate_hz)
@@ -215,7 +211,7 @@ def _quiet(probe: TopicProbe, seconds: float) -> bool:
 
 
 # --- analysis ---------------------------------------------------------------------------
-def _seconds(stamp) -> float:
+def _seconds(stamp: TimeMsg) -> float:
     return Time.from_msg(stamp).nanoseconds * 1e-9
 
 
@@ -374,3 +370,23 @@ def detector_edges(run: GraphRun, low_friction: Intervals) -> list[DetectorEdge]
         edges.append(DetectorEdge(event.low_friction, wheel_m, recent[-1],
                                   decided - true_time, crossed - true_time))
     return edges
+
+
+def late_command_latencies(run: GraphRun) -> list[float]:
+    """s from the detector's decision sample to each late command edge it caused.
+
+    A late edge is released at once, so this is the graph's own reaction time: batching,
+    the friction nodes, DDS and the controller's control period.
+    """
+    track = WheelTrack(run.samples)
+    decisions = sorted((track.t0 + e.sequence / track.rate, e.low_friction) for e in run.events)
+    latencies: list[float] = []
+    previous = False
+    for command in sorted(run.commands, key=lambda c: _seconds(c.header.stamp)):
+        if command.apply != previous and command.late:
+            issued = _seconds(command.header.stamp)
+            causes = [t for t, low in decisions if low == command.apply and t <= issued]
+            if causes:
+                latencies.append(issued - causes[-1])
+        previous = command.apply
+    return latencies

@@ -148,8 +148,8 @@ def test_zero_offset_service_removes_the_sensor_offsets(tmp_path):
             future = client.call_async(Trigger.Request())
             assert probe.wait_for(future.done, 10)
             assert future.result().success, future.result().message
-            count = len(probe.messages(TOPIC))
-            assert probe.wait_for(lambda: len(probe.messages(TOPIC)) >= count + 40, 10)
+            count = len(probe.messages(TOPIC))  # skip what was in flight at the response
+            assert probe.wait_for(lambda: len(probe.messages(TOPIC)) >= count + 80, 15)
             after = probe.messages(TOPIC)[-40:]
         finally:
             code, out = interrupt(proc)

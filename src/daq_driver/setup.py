@@ -27,6 +27,8 @@ setup(
         'console_scripts': [
             'daq_node = daq_driver.daq_node:main',
             'simulate = daq_driver.scenario_export:main',
+            'record = daq_driver.bag_recorder:main',
+            'play = daq_driver.bag_player:main',
         ],
     },
 )

@@ -11,8 +11,12 @@ material lands response_s after the relay switched. Printed per speed:
   (target >= 95 %);
 - waste: % of the treated length that was high-friction road (target <= 5 %);
 - the controller's own /diagnostics: late edges, missed and over-treated metres;
-- the change detector: mean decision delay after the wheel crossed a true edge, mean
-  error of its estimated crossing time, and spurious decisions.
+- the change detector: mean decision delay from the wheel crossing a true edge to the
+  sample the decision holds from (delay on/off: start/end of low friction), mean error
+  of its estimated crossing time (cross on/off, negative = too early), and spurious
+  decisions (no true edge of that direction in the 2 s before);
+- reaction: mean (max) time from a decision's sample to the late command it caused
+  (batching, friction nodes, DDS, control period: the graph's share of the delay).
 
 Run from the workspace root, after scripts/setup.sh:
 
@@ -44,6 +48,7 @@ from graph_runner import (  # noqa: E402
     Stretch,
     controller_defaults,
     detector_edges,
+    late_command_latencies,
     run_graph,
     spreader_coverage,
     write_scenario,
@@ -75,6 +80,7 @@ class Result:
     coverage: Coverage
     controller: dict[str, str]
     edges: list[DetectorEdge]
+    reaction_s: list[float]
     wall_s: float
 
 
@@ -90,46 +96,62 @@ def drive(speed_mph: float, seed: int, pavement_f: float, workdir: Path) -> Resu
     coverage = spreader_coverage(run, scenario, config['wheel_to_spreader_m'],
                                  config['response_s'], config['mu_on_below'])
     return Result(speed_mph, seed, coverage, run.controller_status,
-                  detector_edges(run, coverage.low_friction), time.monotonic() - started)
+                  detector_edges(run, coverage.low_friction), late_command_latencies(run),
+                  time.monotonic() - started)
+
+
+COLUMNS = (
+    # header, unit: one column each, right-aligned under the header
+    ('speed', 'mph'), ('L/V', 'ms'), ('low-mu', 'm'), ('treated', 'm'), ('coverage', '%'),
+    ('waste', '%'), ('late', 'edges'), ('missed', 'm'), ('overrun', 'm'), ('delay on', 'ms'),
+    ('delay off', 'ms'), ('cross on', 'ms'), ('cross off', 'ms'), ('spurious', 'events'),
+    ('reaction', 'ms'),
+)
 
 
 def _mean_ms(values: list[float]) -> str:
-    return f'{1e3 * sum(values) / len(values):6.0f}' if values else '     -'
+    return f'{1e3 * sum(values) / len(values):.0f}' if values else '-'
 
 
 def _percent(part: float, whole: float) -> str:
-    return f'{100.0 * part / whole:7.1f}' if whole else '      -'
+    return f'{100.0 * part / whole:.1f}' if whole else '-'
 
 
 def _counter(results: list[Result], key: str) -> float:
     return sum(float(r.controller.get(key, 'nan')) for r in results)
 
 
+def _row(speed: float, rows: list[Result], wheel_to_spreader_m: float) -> list[str]:
+    low = sum(r.coverage.low_friction_m for r in rows)
+    treated = sum(r.coverage.treated_m for r in rows)
+    treated_low = sum(r.coverage.treated_low_m for r in rows)
+    edges = [e for r in rows for e in r.edges]
+    matched = [e for e in edges if e.road_edge_m is not None]
+    on = [e for e in matched if e.low_friction]
+    off = [e for e in matched if not e.low_friction]
+    reaction = [t for r in rows for t in r.reaction_s]
+    return [
+        f'{speed:.0f}',
+        f'{1e3 * available_processing_time_s(wheel_to_spreader_m, mph_to_mps(speed)):.0f}',
+        f'{low:.1f}', f'{treated:.1f}', _percent(treated_low, low),
+        _percent(treated - treated_low, treated), f'{_counter(rows, "late_edges"):.0f}',
+        f'{_counter(rows, "missed_length_m"):.1f}', f'{_counter(rows, "overrun_length_m"):.1f}',
+        _mean_ms([e.decision_delay_s for e in on]), _mean_ms([e.decision_delay_s for e in off]),
+        _mean_ms([e.crossing_error_s for e in on]), _mean_ms([e.crossing_error_s for e in off]),
+        str(len(edges) - len(matched)),
+        f'{_mean_ms(reaction)} ({1e3 * max(reaction):.0f})' if reaction else '-',
+    ]
+
+
 def print_table(results: list[Result]) -> None:
     length = controller_defaults()['wheel_to_spreader_m']
-    print()
-    print('speed  L/V   low-fric treated  cover  waste | controller: late missed overrun |'
-          ' detector: delay on/off  crossing err on/off  spurious')
-    print('[mph]  [ms]     [m]     [m]    [%]    [%]  |            edges   [m]     [m]   |'
-          '             [ms]             [ms]')
+    table = [[name for name, _ in COLUMNS], [f'[{unit}]' for _, unit in COLUMNS]]
     for speed in sorted({r.speed_mph for r in results}):
-        rows = [r for r in results if r.speed_mph == speed]
-        low = sum(r.coverage.low_friction_m for r in rows)
-        treated = sum(r.coverage.treated_m for r in rows)
-        treated_low = sum(r.coverage.treated_low_m for r in rows)
-        edges = [e for r in rows for e in r.edges]
-        matched = [e for e in edges if e.road_edge_m is not None]
-        spurious = len(edges) - len(matched)
-        lv_ms = 1e3 * available_processing_time_s(length, mph_to_mps(speed))
-        print(f'{speed:5.0f} {lv_ms:5.0f} {low:8.1f} {treated:7.1f} {_percent(treated_low, low)}'
-              f'{_percent(treated - treated_low, treated)}  |'
-              f' {_counter(rows, "late_edges"):15.0f} {_counter(rows, "missed_length_m"):6.1f}'
-              f' {_counter(rows, "overrun_length_m"):7.1f}   |'
-              f' {_mean_ms([e.decision_delay_s for e in matched if e.low_friction]):>16}'
-              f' {_mean_ms([e.decision_delay_s for e in matched if not e.low_friction])}'
-              f' {_mean_ms([e.crossing_error_s for e in matched if e.low_friction]):>12}'
-              f' {_mean_ms([e.crossing_error_s for e in matched if not e.low_friction])}'
-              f' {spurious:9d}')
+        table.append(_row(speed, [r for r in results if r.speed_mph == speed], length))
+    widths = [max(len(row[i]) for row in table) for i in range(len(COLUMNS))]
+    print()
+    for row in table:
+        print('  '.join(cell.rjust(width) for cell, width in zip(row, widths, strict=True)))
     print(f'\ntargets: coverage >= {100 * COVERAGE_TARGET:.0f} %, '
           f'waste <= {100 * WASTE_TARGET:.0f} %; totals over {len(results)} drive(s), '
           f'{len({r.seed for r in results})} seed(s) per speed')

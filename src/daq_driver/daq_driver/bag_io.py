@@ -2,23 +2,30 @@
 
 Bags hold `friction_msgs/msg/WheelSamples` exactly as the DAQ node publishes them, so
 `ros2 bag play` on the truck and the node's `bag` source read the same files. The
-custom types are registered from the installed package's own .msg files.
+custom types are registered from the installed package's own .msg files. The helpers
+shared by the `record` and `play` tools (opening a bag, the generated class of a message
+type, and the QoS that matches a set of publishers) live here too.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from dataclasses import dataclass, fields
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, fields, replace
+import importlib
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
 from daq_driver.errors import DaqError
-from daq_driver.wheel_simulator import SimBatch
+
+if TYPE_CHECKING:  # the simulator (scipy) is not loaded by readers of bags
+    from daq_driver.wheel_simulator import SimBatch
 
 WHEEL_SAMPLES = 'friction_msgs/msg/WheelSamples'
 FRICTION_ESTIMATE = 'friction_msgs/msg/FrictionEstimate'
@@ -41,6 +48,40 @@ def friction_typestore() -> Typestore:
     return store
 
 
+def open_bag(path: str | Path) -> AnyReader:
+    """An open reader of a rosbag2 (MCAP or sqlite3) directory or .mcap file."""
+    if not Path(path).exists():
+        raise BagError(f'bag {path} does not exist')
+    try:
+        reader = AnyReader([Path(path)], default_typestore=friction_typestore())
+        reader.open()
+    except Exception as error:  # rosbags raises several types for unreadable bags
+        raise BagError(f'cannot read bag {path}: {error}') from error
+    return reader
+
+
+def message_class(msgtype: str) -> type:
+    """The generated Python class of `package/msg/Name` (or `package/srv/Name_Event`)."""
+    try:
+        package, kind, name = msgtype.split('/')
+        return getattr(importlib.import_module(f'{package}.{kind}'), name)
+    except (ValueError, ImportError, AttributeError):
+        raise BagError(f'message type {msgtype} is not installed') from None
+
+
+def matching_qos(offered: Sequence[QoSProfile], depth: int) -> QoSProfile:
+    """A profile compatible with every offered one: reliable and transient-local only if
+    all of them are (a reliable reader does not match a best-effort writer), as rosbag2
+    adapts its subscriptions. No profile at all gives reliable, volatile."""
+    reliable = all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
+    latched = bool(offered) and all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                                    for q in offered)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+
 @dataclass(frozen=True)
 class RecordedBatch:
     """One WheelSamples message from a bag, as arrays; `stamp_s` is its first sample."""
@@ -58,11 +99,7 @@ class RecordedBatch:
 
 def read_wheel_samples(path: str | Path, topic: str = '') -> Iterator[RecordedBatch]:
     """Every WheelSamples message of `topic` (or the only such topic) in bag order."""
-    try:
-        reader = AnyReader([Path(path)], default_typestore=friction_typestore())
-        reader.open()
-    except Exception as error:  # rosbags raises several types for unreadable bags
-        raise BagError(f'cannot read bag {path}: {error}') from error
+    reader = open_bag(path)
     try:
         connections = [c for c in reader.connections if c.msgtype == WHEEL_SAMPLES
                        and (not topic or c.topic == topic)]
@@ -104,8 +141,8 @@ class McapBatchWriter:
         """Write a SimBatch as messages of `batch_size` samples, as the DAQ node would."""
         for start in range(0, len(batch), self._batch_size):
             part = slice(start, start + self._batch_size)
-            self._write_message(SimBatch(**{f.name: getattr(batch, f.name)[part]
-                                            for f in fields(SimBatch)}))
+            self._write_message(replace(batch, **{f.name: getattr(batch, f.name)[part]
+                                                  for f in fields(batch)}))
 
     def _write_message(self, batch: SimBatch) -> None:
         n = len(batch)

@@ -28,14 +28,10 @@ Run from the workspace root (see README.md):
 
 from __future__ import annotations
 
-import os
-
-for _name in ('OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS'):
-    os.environ.setdefault(_name, '1')  # one core: no BLAS threads
-
 import argparse
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field, replace
+import os
 from pathlib import Path
 import sys
 import tempfile
@@ -305,12 +301,15 @@ def _plot_filters(config: PipelineConfig, sim: SimBatch, k_dry: int, path: Path)
 
 
 def step_section(config: PipelineConfig, steps: int, out_dir: Path, plots: bool) -> dict:
-    """Fig. 1.9: an artificial perfect step added to a dry-asphalt force signal.
+    """Fig. 1.9: an artificial perfect step on a dry-asphalt force signal.
 
-    The step takes the mean dry force down to the ice level (mu 0.85 -> 0.15). Each
+    The step takes the mean dry force down to the ice level (mu 0.85 -> 0.15), in two
+    forms: *added* (a constant offset, as in the report) and *scaled* (the force times
+    0.15 / 0.85 from the step on: by eq. 1.1 the road noise scales with mu too, which is
+    what a real surface change does and what the variance-based filters rely on). Each
     filter runs on the signal with and without the step; the difference is its step
     response in the presence of the same road noise. Delay = first time the difference
-    passes 50 % / 90 % of the step. Median (and p90) over ``steps`` step times.
+    passes 50 % / 90 % of the ideal step. Median (and p90) over ``steps`` step times.
     """
     fs = config.sample_rate_hz
     base = replace(
@@ -318,42 +317,54 @@ def step_section(config: PipelineConfig, steps: int, out_dir: Path, plots: bool)
     )
     sim = simulate(at_speed(base.with_duration(12.0 * steps + 20.0), 30), seed=4242)
     force = sim.lateral_force_n
-    size = -force.mean() * (1.0 - 0.15 / 0.85)
+    ratio = 0.15 / 0.85
+    size = -force.mean() * (1.0 - ratio)
     after = round(3.0 * fs)
     outputs = {}
-    delays = {name: ([], []) for name in SNR_FILTERS}
+    delays = {name: {kind: ([], []) for kind in ('added', 'scaled')} for name in SNR_FILTERS}
     for name, make in SNR_FILTERS.items():
         reference = filter_output(make(config.filter), sim, fs)
-        outputs[name] = reference
         for j in range(steps):
             k0 = round((15.0 + 12.0 * j) * fs)
-            stepped = force.copy()
-            stepped[k0:] += size
-            y = filter_output(make(config.filter), replace(sim, lateral_force_n=stepped), fs)
-            d = (y - reference)[k0 : k0 + after] / size
-            for target, store in zip((0.5, 0.9), delays[name], strict=True):
-                hit = np.flatnonzero(d >= target)
-                store.append(hit[0] / fs * 1000.0 if hit.size else np.inf)
-            if j == 0:
-                outputs[name + ' (step)'] = y
+            for kind in ('added', 'scaled'):
+                stepped = force.copy()
+                if kind == 'added':
+                    stepped[k0:] += size
+                else:
+                    stepped[k0:] *= ratio
+                y = filter_output(
+                    make(config.filter), replace(sim, lateral_force_n=stepped), fs
+                )
+                d = (y - reference)[k0 : k0 + after] / size
+                for target, store in zip((0.5, 0.9), delays[name][kind], strict=True):
+                    hit = np.flatnonzero(d >= target)
+                    store.append(hit[0] / fs * 1000.0 if hit.size else np.inf)
+                if j == 0:
+                    outputs[(name, kind)] = y
     rows = []
     summary = {}
-    for name, (d50, d90) in delays.items():
-        summary[name] = (float(np.median(d50)), float(np.median(d90)))
-        rows.append(
-            [name, fmt_ms(np.median(d50)), fmt_ms(percentile(d50, 90)),
-             fmt_ms(np.median(d90)), fmt_ms(percentile(d90, 90))]
-        )
+    for name, kinds in delays.items():
+        row = [name]
+        for kind in ('added', 'scaled'):
+            d50, d90 = kinds[kind]
+            row += [fmt_ms(np.median(d50)), fmt_ms(np.median(d90)), fmt_ms(percentile(d90, 90))]
+        summary[name] = tuple(float(np.median(kinds['scaled'][i])) for i in (0, 1))
+        rows.append(row)
     print('\n== 2. Fig. 1.9: delay to an artificial perfect step on a dry force signal ==')
-    print(f'step {size:.0f} N (mu 0.85 -> 0.15 of the mean dry force), 30 mph, '
-          f'{steps} step times; the report quotes ~250 ms for the QMF and accel-aided filters')
-    print(table(['filter', '50% median ms', '50% p90', '90% median ms', '90% p90'], rows))
+    print(f'step {size:.0f} N (mean dry force, mu 0.85 -> 0.15), 30 mph, {steps} step times; '
+          '"added" = offset as in the report, "scaled" = force x 0.15/0.85 (eq. 1.1);')
+    print('median delay to 50 % / 90 % of the step and p90 of the 90 % delay, ms ("miss" = '
+          'never within 3 s: an added step leaves the road noise of dry asphalt on a')
+    print('low mean, which the variance-based filters read as extra force). The report '
+          'quotes ~250 ms for the QMF and accel-aided filters.')
+    print(table(['filter', 'added 50%', 'added 90%', 'p90', 'scaled 50%', 'scaled 90%', 'p90'],
+                rows))
     if plots:
-        _plot_step(config, sim, size, outputs, out_dir / 'fig_1_9_step_delay.png')
+        _plot_step(config, sim, size, ratio, outputs, out_dir / 'fig_1_9_step_delay.png')
     return summary
 
 
-def _plot_step(config, sim, size, outputs, path: Path) -> None:
+def _plot_step(config, sim, size, ratio, outputs, path: Path) -> None:
     import matplotlib
 
     matplotlib.use('Agg')
@@ -363,21 +374,26 @@ def _plot_step(config, sim, size, outputs, path: Path) -> None:
     k0 = round(15.0 * fs)
     s = slice(k0 - round(1.0 * fs), k0 + round(1.5 * fs))
     t = (np.arange(len(sim))[s] - k0) / fs * 1000.0
-    stepped = sim.lateral_force_n.copy()
-    stepped[k0:] += size
-    figure, axis = plt.subplots(figsize=(10, 5))
-    axis.plot(t, stepped[s], color='0.8', lw=0.4, label='dry force + step')
-    level = outputs['hann_mean'][k0 - round(1.0 * fs) : k0].mean()
+    level = float(sim.lateral_force_n.mean())
     ideal = np.where(t >= 0, level + size, level)
-    axis.plot(t, ideal, 'k--', lw=1.0, label='perfect step')
-    for name in SNR_FILTERS:
-        axis.plot(t, outputs[name + ' (step)'][s], lw=1.2, label=name)
-    axis.set_xlabel('time from the step [ms]')
-    axis.set_ylabel('lateral force [N]')
-    axis.set_ylim(level + 1.6 * size, level - 0.8 * size)
-    axis.invert_yaxis()
-    axis.set_title('Time delays of the filters to a perfect step (like Fig. 1.9), 30 mph')
-    axis.legend(loc='upper right', fontsize=8)
+    figure, axes = plt.subplots(1, 2, figsize=(14, 5), sharey=True)
+    for axis, kind in zip(axes, ('added', 'scaled'), strict=True):
+        stepped = sim.lateral_force_n.copy()
+        if kind == 'added':
+            stepped[k0:] += size
+        else:
+            stepped[k0:] *= ratio
+        axis.plot(t, stepped[s], color='0.8', lw=0.4, label='dry force with the step')
+        axis.plot(t, ideal, 'k--', lw=1.0, label='perfect step')
+        for name in SNR_FILTERS:
+            axis.plot(t, outputs[(name, kind)][s], lw=1.2, label=name)
+        axis.set_xlabel('time from the step [ms]')
+        how = 'offset, as in Fig. 1.9' if kind == 'added' else 'x 0.15/0.85, eq. 1.1'
+        axis.set_title(f'step {kind} ({how})')
+    axes[0].set_ylabel('lateral force [N]')
+    axes[0].set_ylim(sorted((level + 1.4 * size, level - 0.8 * size)))
+    axes[1].legend(loc='upper right', fontsize=8)
+    figure.suptitle('Time delays of the filters to a perfect dry -> ice step (Fig. 1.9), 30 mph')
     figure.tight_layout()
     figure.savefig(path, dpi=100)
     plt.close(figure)
@@ -392,7 +408,7 @@ class DelayResult:
     delays: dict[tuple[str, int], list[float]]
     pre_low: dict[tuple[str, int], int]
     """Runs already low when the wheel entered the zone (a false decision on dry)."""
-    steady: list[tuple[SimBatch, _Joined]]
+    steady: list[tuple[str, SimBatch, _Joined]]
 
 
 def delay_section(
@@ -424,7 +440,7 @@ def delay_section(
                     (k_start + after[0] - k_mid) / fs * 1000.0 if after.size else np.inf
                 )
                 if keep:
-                    steady.append((sim, out))
+                    steady.append((f'transitions ({key})', sim, out))
             delays[(key, mph)] = values
             pre_low[(key, mph)] = early
     return DelayResult(delays, pre_low, steady)
@@ -515,7 +531,7 @@ class FalseResult:
     """mph -> (false decisions, hours, fraction of time low)."""
     ice: list[tuple[int, int, int, float, float]]
     """per seed: (rising, falling, switches, first low [s], share low after first low)."""
-    steady: list[tuple[SimBatch, _Joined]]
+    steady: list[tuple[str, SimBatch, _Joined]]
 
 
 def false_section(
@@ -536,7 +552,7 @@ def false_section(
             low_share.append(out.low.mean())
             if keep_s > 0:
                 keep = slice(0, round(keep_s * fs))
-                steady.append((_slice_sim(sim, keep), _slice_out(out, keep)))
+                steady.append(('long_dry_drive', _slice_sim(sim, keep), _slice_out(out, keep)))
         per_speed[mph] = (count, seeds * duration_s / 3600.0, float(np.mean(low_share)))
     ice = []
     ice_base = scenario('icy_road_steering')
@@ -547,7 +563,7 @@ def false_section(
         first = rise[0] if rise.size else len(sim)
         share = float(out.low[first:].mean()) if first < len(sim) else 0.0
         ice.append((len(rise), len(fall), len(rise) + len(fall), first / fs, share))
-        steady.append((sim, out))
+        steady.append(('icy_road_steering', sim, out))
     return FalseResult(per_speed, ice, steady)
 
 
@@ -587,15 +603,19 @@ def print_false(result: FalseResult) -> dict:
 # --------------------------------------------------------------------------- 5. RMSE
 
 
-def rmse_section(config: PipelineConfig, runs: Sequence[tuple[SimBatch, _Joined]]) -> dict:
+def rmse_section(
+    config: PipelineConfig, runs: Sequence[tuple[str, SimBatch, _Joined]]
+) -> dict:
     fs = config.sample_rate_hz
     groups: dict[str, list[np.ndarray]] = {}
     level_groups: dict[str, list[np.ndarray]] = {}
-    for sim, out in runs:
+    sources: dict[str, list[np.ndarray]] = {}
+    for label, sim, out in runs:
         mask = steady_mask(sim, out.valid, fs)
         if not mask.any():
             continue
         level = _detector_level(config, out)
+        sources.setdefault(label, []).append(out.mu[mask] - sim.mu_true[mask])
         for mu_value in np.unique(np.round(sim.mu_true[mask], 3)):
             where = mask & (np.abs(sim.mu_true - mu_value) < 1e-6)
             key = f'{mu_value:.2f}'
@@ -603,8 +623,9 @@ def rmse_section(config: PipelineConfig, runs: Sequence[tuple[SimBatch, _Joined]
             level_groups.setdefault(key, []).append(level[where] - sim.mu_true[where])
     print('\n== 5. mu RMSE on steady segments ==')
     print(f'steady = valid, >= {START_S:.0f} s into the run and >= {SETTLE_S:.0f} s after the '
-          'last change of the true mu (transition zones excluded); runs of sections 3-4.')
-    print('"published" = Estimate.mu (what the filter node publishes and the detector uses);')
+          'last change of the true mu (so transition zones and the settling after them are')
+    print('excluded; manoeuvres are not); runs of sections 3-4 (dry drive: first 10 min of '
+          'each). "published" = Estimate.mu (filter node output, detector input);')
     print('"detector level" = the change detector\'s reference level (information only).')
     rows = []
     all_err, all_level = [], []
@@ -621,6 +642,11 @@ def rmse_section(config: PipelineConfig, runs: Sequence[tuple[SimBatch, _Joined]
     rows.append(['all', err.size, f'{err.mean():+.3f}', f'{np.sqrt(np.mean(err**2)):.3f}',
                  f'{np.sqrt(np.mean(lev**2)):.3f}'])
     print(table(['true mu', 'samples', 'bias', 'RMSE published', 'RMSE det. level'], rows))
+    rows = []
+    for label, parts in sources.items():
+        e = np.concatenate(parts)
+        rows.append([label, e.size, f'{e.mean():+.3f}', f'{np.sqrt(np.mean(e**2)):.3f}'])
+    print(table(['runs', 'samples', 'bias', 'RMSE published'], rows))
     return {'rmse': float(np.sqrt(np.mean(err**2))),
             'rmse_level': float(np.sqrt(np.mean(lev**2)))}
 
@@ -699,16 +725,29 @@ def throughput_section(config: PipelineConfig, params: Path, seconds: float) -> 
 
 
 def variants(config: PipelineConfig) -> dict[str, PipelineConfig]:
-    """The report's filters and detector and the options added here."""
-    f, d = config.filter, config.detector
+    """The report's filters and detector, the shipped starting point and the options."""
+    f, d, st = config.filter, config.detector, config.steering
+    report_detector = replace(d, method='lrt', threshold=30.0, test_window_s=0.25)
+    report_steering = replace(st, scale_time_constant_s=120.0, scale_prior_accel_std_mps2=0.3)
     return {
         'default': config,
+        'as shipped before (biased_qmf, LRT 0.25 s / 30)': replace(
+            config, filter=replace(f, filter_type='biased_qmf'), detector=report_detector,
+            steering=report_steering,
+        ),
         'filter biased_qmf': replace(config, filter=replace(f, filter_type='biased_qmf')),
         'filter accel_aided': replace(config, filter=replace(f, filter_type='accel_aided')),
         'filter hann_mean': replace(config, filter=replace(f, filter_type='hann_mean')),
-        'filter fused': replace(config, filter=replace(f, filter_type='fused')),
-        'detector lrt': replace(config, detector=replace(d, method='lrt')),
+        'filter butterworth 1 Hz': replace(config, filter=replace(f, filter_type='butterworth')),
         'detector cusum': replace(config, detector=replace(d, method='cusum')),
+        'detector LRT 0.25 s / 30 (fast)': replace(config, detector=report_detector),
+        'detector LRT 0.5 s / 45': replace(config, detector=replace(d, test_window_s=0.5)),
+        'detector LRT 1.0 s / 45': replace(config, detector=replace(d, test_window_s=1.0)),
+        'fused 0.1 s + LRT 0.6 s / 45': replace(
+            config, filter=replace(f, fused=replace(f.fused, window_s=0.1)),
+            detector=replace(d, test_window_s=0.6),
+        ),
+        'steering 120 s / 0.3 m/s^2': replace(config, steering=report_steering),
     }
 
 
@@ -724,10 +763,13 @@ def compare_section(config: PipelineConfig, seeds: int, duration_s: float) -> No
         fa = sum(c for c, _, _ in false.per_speed.values())
         hours = sum(h for _, h, _ in false.per_speed.values())
         flaps = sum(r[1] for r in false.ice)
+        per_speed = ' '.join(f'{c / h:.0f}' for c, h, _ in false.per_speed.values())
         rows.append([name, fmt_ms(percentile(pooled, 50)), fmt_ms(percentile(pooled, 95)),
-                     fmt_ms(worst), f'{fa / hours:.1f}', flaps])
+                     fmt_ms(worst), f'{fa / hours:.1f}', per_speed, flaps])
+    print('delays: skid pad and packed snow at 20-50 mph; false/h: long_dry_drive, '
+          '10/20/30/40/50 mph')
     print(table(['variant', 'delay median', 'p95 pooled', 'worst cell p95', 'false/h dry',
-                 'ice 1->0'], rows))
+                 'false/h by speed', 'ice 1->0'], rows))
 
 
 # --------------------------------------------------------------------------- main

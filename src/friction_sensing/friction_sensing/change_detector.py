@@ -24,6 +24,15 @@ test-window mean. Low friction is entered when the level drops below ``mu_thresh
 and left when it rises above ``mu_threshold_off`` (hysteresis); after a switch the
 decision is held at least ``min_dwell_s``. Invalid samples are skipped: they enter no
 statistic and cannot fire or switch anything.
+
+Events: one ``ChangeEvent`` per switch of the decision (what the change detector node
+publishes as ``SurfaceChangeEvent``), at the sample from which the new decision holds.
+It is described by the latest change the test found since the previous switch: its
+statistic and threshold, the reference level before it (``mu_before``), and its
+estimated start moved back by the force filter's delay (``change_index``, the wheel
+crossing). A switch without such a change (the slow reference drifting across a
+threshold, or the first decision at start-up) has method ``"threshold"``, statistic 0
+and the crossed mu threshold.
 """
 
 from dataclasses import dataclass
@@ -206,6 +215,7 @@ class ChangeDetector:
                 break
             k, mu_before, onset = fired
             changes.append(_Change(self._index + k, onset, mu_before, float(statistic[k])))
+
             self._reference.restart()
             self._reference_count = 0.0
             self._skip_until = self._index + k + 1 + self._window

@@ -4,8 +4,11 @@
 [--plot out.png] [--batch-size N]``
 
 The input CSV has a header with at least the columns ``INPUT_COLUMNS`` (extra columns are
-ignored; an optional integer ``flags`` column marks bad samples, nonzero = bad; empty or
-``nan`` fields are bad samples). The output has one row per input sample:
+ignored; an optional integer ``flags`` column carries the friction_msgs FLAG_* bits:
+SATURATED 1, NON_FINITE 2 and UNCOMPENSATED 8 make a sample bad, DROPOUT_BEFORE 4 and
+TIME_NOT_INCREASING 16 are informational; an empty flags field counts as SATURATED; empty
+or ``nan`` data fields are bad samples). The run is ``pipeline.FrictionPipeline``, i.e.
+exactly the three node stages in sequence. The output has one row per input sample:
 ``time_s, mu, low_friction``, where mu is ``nan`` on samples that are not valid
 (too slow, too many bad force samples, or during start-up) and low_friction is 0/1.
 Errors in the arguments, the parameters file or the input give a one-line message on
