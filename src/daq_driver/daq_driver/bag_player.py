@@ -45,8 +45,8 @@ from rosbags.interfaces import Connection, Qos
 from rosgraph_msgs.msg import Clock
 
 from daq_driver.bag_io import BagError, matching_qos, message_class, open_bag
+from daq_driver.subscriber_gate import SubscriberGate
 
-DISCOVERY_SETTLE_S = 0.5
 """s to wait after the subscribers matched before playback starts (as daq_node does)."""
 
 PLAY_DEPTH = 10
@@ -137,7 +137,7 @@ class BagPlayer(Node):
             raise
         self._bag_t0 = self._next[1]
         self._wall_t0: float | None = None
-        self._matched_at: float | None = None
+        self._gate: SubscriberGate | None = None
         self._clock_ns = -1
         self._counts: Counter[str] = Counter()
         self.finished = Future()  # done at the end of the bag when exit_at_end
@@ -191,17 +191,12 @@ class BagPlayer(Node):
                 return
 
     def _listeners_ready(self) -> bool:
-        """Enough subscribers matched on the first topic, for long enough that they have
-        matched us too (discovery is two-sided)."""
-        if self._min_subscribers == 0:
-            return True
-        if self._topic_publishers[self._next[0].topic].get_subscription_count() \
-                < self._min_subscribers:
-            self._matched_at = None
-            return False
-        if self._matched_at is None:
-            self._matched_at = time.monotonic()
-        return time.monotonic() - self._matched_at >= DISCOVERY_SETTLE_S
+        """Enough subscribers matched on the first message's topic (SubscriberGate)."""
+        if self._gate is None:
+            publisher = self._topic_publishers[self._next[0].topic]
+            self._gate = SubscriberGate(publisher.get_subscription_count,
+                                        self._min_subscribers)
+        return self._gate.is_open()
 
     def _end(self) -> None:
         """Let reliable subscribers catch up, then report and finish."""

@@ -49,6 +49,7 @@ from daq_driver.sample_sources import (
     SampleSource,
     SimSource,
 )
+from daq_driver.subscriber_gate import SubscriberGate
 from friction_msgs.msg import WheelSamples
 
 SOURCES = ('sim', 'csv', 'bag', 'comedi')
@@ -59,9 +60,6 @@ DEFAULT_GAINS = {
     'vertical_accel': 49.033,    # (the wheel hub sees 30 g on bumps)
     'speed': 4.0,                # m/s per V
 }
-
-DISCOVERY_SETTLE_S = 0.5
-"""s to wait after a subscriber matched before replay starts: discovery is two-sided."""
 
 RELIABLE_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL,
                           reliability=ReliabilityPolicy.RELIABLE)
@@ -111,7 +109,7 @@ class DaqNode(Node):
                         'non_finite_samples': 0, 'batches': 0}
         self._rate_window: deque[tuple[float, int]] = deque(maxlen=64)
         self._hardware_error = ''
-        self._matched_at: float | None = None
+        self._gate = SubscriberGate(self._pub.get_subscription_count, self._min_subscribers)
 
         if self._source.realtime:  # hardware blocks in read(): a thread hands blocks over
             self._blocks: queue.Queue[SampleBlock | Exception] = queue.Queue()
@@ -227,7 +225,7 @@ class DaqNode(Node):
                 # A recording (and any replay at rate 0) starts once someone listens, so
                 # its first samples are not sent to nobody.
                 recorded = self._source_name in ('csv', 'bag') or self._rate_factor == 0.0
-                if recorded and not self._listeners_ready():
+                if recorded and not self._gate.is_open():
                     return
                 self._start_clock(block, acquired=False)
             if self._rate_factor != 0.0:  # at 0, reliable keep-all QoS holds every sample
@@ -246,15 +244,6 @@ class DaqNode(Node):
         self._wall_t0 = time.monotonic()
         already = block.time_s[-1] - block.time_s[0] if acquired else 0.0
         self._ros_t0 = self.get_clock().now().nanoseconds * 1e-9 - already
-
-    def _listeners_ready(self) -> bool:
-        """Enough subscribers matched, for long enough that they have matched us too."""
-        if self._pub.get_subscription_count() < self._min_subscribers:
-            self._matched_at = None
-            return False
-        if self._matched_at is None:
-            self._matched_at = time.monotonic()
-        return time.monotonic() - self._matched_at >= DISCOVERY_SETTLE_S
 
     def _read_hardware(self) -> None:
         while self._running:

@@ -6,7 +6,7 @@ a namespace (``/plow/filter_node``). Parameters may be nested mappings or dotted
 (``biased_qmf.window_s``). Sections used:
 
 - ``filter_node``: ``sample_rate_hz``, ``filter_type`` and the sections ``butterworth``,
-  ``hann_mean``, ``biased_qmf``, ``accel_aided``, ``friction``, ``validity``;
+  ``hann_mean``, ``biased_qmf``, ``accel_aided``, ``fused``, ``friction``, ``validity``;
 - ``steering_compensation_node``: the fields of ``SteeringCompensationConfig``;
 - ``change_detector_node``: the fields of ``ChangeDetectorConfig``.
 
