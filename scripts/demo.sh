@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Bring up the snowplow graph in simulation: sets up and builds the workspace if needed
-# (scripts/setup.sh), then runs scripts/demo.py. Arguments go to demo.py:
-#   scripts/demo.sh                  run until Ctrl-C
-#   scripts/demo.sh --duration 20    stop by itself after 20 s
+# Drive the snowplow graph through a simulated scenario: sets up and builds the workspace
+# if needed (scripts/setup.sh), then runs scripts/demo.py. Arguments go to demo.py:
+#   scripts/demo.sh                  the skid pad, until the scenario is over (or Ctrl-C)
+#   scripts/demo.sh --duration 20    stop by itself after 20 s of driving
+#   scripts/demo.sh --help           every option
 set -euo pipefail
 ws="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$ws/scripts/setup.sh"

@@ -1,40 +1,45 @@
 """Run the whole snowplow graph on a simulated drive and measure where material landed.
 
-Shared by the end-to-end test and the applicator coverage benchmark. `run_graph` starts
-the friction nodes, the RoadWatch driver on a simulated sensor (a real pty), the
-controller and the relay, waits until the graph is matched, then starts `daq_node` on
-the scenario (its sim source streams in real time from the moment it starts), records
-what the graph publishes and stops every node with SIGINT. `spreader_coverage` turns the
-recording into road coordinates: the wheel's position is the integral of the sampled
-speed over the sample stamps, the spreader is `wheel_to_spreader_m` behind it, and
-material lands `response_s` after the relay switched.
+Shared by the demo, the end-to-end test and the applicator coverage benchmark.
+`SimulatedDrive` starts the friction nodes, the RoadWatch driver on a simulated sensor (a
+real pty), the controller and the relay, waits until the graph is matched, then starts
+`daq_node` on the scenario (its sim source streams in real time from the moment it
+starts), records what the graph publishes and stops every node with SIGINT; `run_graph`
+drives a whole scenario that way. The analysis turns the recording into road
+coordinates: the wheel's position is the integral of the sampled speed over the sample
+stamps, the spreader is `wheel_to_spreader_m` behind it, and material lands `response_s`
+after the relay switched.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+import itertools
 import math
 from pathlib import Path
 import subprocess
 import time
+from types import TracebackType
+from typing import Any
 
 from ament_index_python.packages import get_package_share_directory
 from builtin_interfaces.msg import Time as TimeMsg
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
 from sensor_msgs.msg import Temperature
 import yaml
 
-from applicator_control.qos import COMMAND_QOS, EVENT_QOS, STATE_QOS
+from applicator_control.qos import COMMAND_QOS, ESTIMATE_QOS, EVENT_QOS, STATE_QOS
 from daq_driver.route_features import surface_mu
 from daq_driver.scenario import load_scenario
 from daq_driver.units import mph_to_mps
 from friction_msgs.msg import (
     ApplicationCommand,
     ApplicatorState,
+    FrictionEstimate,
     SurfaceChangeEvent,
     WheelSamples,
 )
@@ -50,17 +55,28 @@ NODES = tuple(node for node in GRAPH if node != DAQ)
 """The graph apart from daq_node, which is started once they are matched."""
 
 SAMPLES = '/friction_wheel/samples'
+ESTIMATE = '/friction/estimate'
 STATE = '/applicator/state'
 COMMAND = '/applicator/command'
 EVENT = '/friction/surface_event'
 PAVEMENT = '/roadwatch/pavement_temperature'
 DIAGNOSTICS = '/diagnostics'
 
+RECORDED = {
+    # topic: (type, QoS) of everything SimulatedDrive records
+    SAMPLES: (WheelSamples, qos_profile_sensor_data),
+    ESTIMATE: (FrictionEstimate, ESTIMATE_QOS),
+    STATE: (ApplicatorState, STATE_QOS),
+    COMMAND: (ApplicationCommand, COMMAND_QOS),
+    EVENT: (SurfaceChangeEvent, EVENT_QOS),
+    PAVEMENT: (Temperature, qos_profile_sensor_data),
+    DIAGNOSTICS: (DiagnosticArray, 50),
+}
 MATCHED_TOPICS = {
     # topic: (publishers, subscribers) the graph needs before data may flow
     SAMPLES: (0, 3),                         # steering compensation, controller, recorder
     '/friction_wheel/compensated': (1, 1),
-    '/friction/estimate': (1, 2),            # change detector, controller
+    ESTIMATE: (1, 3),                        # change detector, controller, recorder
     EVENT: (1, 2),                           # controller, recorder
     PAVEMENT: (1, 2),                        # controller, recorder
     COMMAND: (1, 2),                         # relay, recorder
@@ -71,6 +87,12 @@ SETTLE_S = 1.0
 LEAD_IN_S = 4.0
 """s of extra road before a scenario's first stretch: a new DDS participant can take
 up to a few seconds (the others' announcement period) to be matched by everyone."""
+TAIL_S = 2.5
+"""s to keep recording after the DAQ's last sample (the controller reports once a second)."""
+DAQ_ENDED = 'end of recorded data'
+"""daq_node's /diagnostics message once its source has no more samples."""
+JOIN_TIMEOUT_S = 30.0
+"""s a node may take to join the graph before it is stopped anyway."""
 
 
 @dataclass(frozen=True)
@@ -110,9 +132,13 @@ def controller_defaults() -> dict[str, object]:
 
 @dataclass
 class GraphRun:
-    """What the graph published during one drive, and how its nodes ended."""
+    """What the graph published during one drive, and how its nodes ended.
+
+    Recorded until every node had stopped, so `states[-1]` is the relay's final state.
+    """
 
     samples: list[WheelSamples]
+    estimates: list[FrictionEstimate]
     states: list[ApplicatorState]
     commands: list[ApplicationCommand]
     events: list[SurfaceChangeEvent]
@@ -121,98 +147,173 @@ class GraphRun:
     exits: dict[str, tuple[int, str]]
 
 
-def _status_values(arrays: list[DiagnosticArray], prefix: str) -> dict[str, str]:
+def _latest_status(arrays: Sequence[DiagnosticArray], prefix: str) -> DiagnosticStatus | None:
     for array in reversed(arrays):
         for status in array.status:
             if status.name.startswith(prefix):
-                return {kv.key: kv.value for kv in status.values}
-    return {}
+                return status
+    return None
+
+
+class NodeExitError(RuntimeError):
+    """A node of the graph exited while the drive was running."""
+
+
+class SimulatedDrive:
+    """The graph on a simulated drive; a context manager.
+
+    Entering starts the RoadWatch simulator, a recorder and every node but daq_node;
+    `start_daq` waits for the graph to match and starts daq_node on the scenario; leaving
+    stops every node (SIGINT, SIGKILL after a timeout) and keeps the recording and the
+    nodes' exit codes and output in `run`. Waits end early once `stop_requested()`.
+    """
+
+    def __init__(self, scenario: Path, pavement_f: float, workdir: Path, *,
+                 stop_requested: Callable[[], bool] = lambda: False) -> None:
+        self.scenario = scenario
+        self.stop_requested = stop_requested
+        self.run: GraphRun | None = None
+        self._link = str(workdir / 'roadwatch')
+        self._procs: dict[str, subprocess.Popen] = {}
+        self._simulator = RoadWatchSimulator(
+            pavement_temperature_c=fahrenheit_to_celsius(pavement_f), link_path=self._link)
+        self._probe: TopicProbe | None = None
+
+    def __enter__(self) -> SimulatedDrive:
+        self._simulator.start()
+        try:
+            self._probe = TopicProbe('graph_recorder')
+            for topic, (msg_type, qos) in RECORDED.items():
+                self._probe.record(topic, msg_type, qos)
+            for package, name in NODES:
+                args = ['--ros-args', '-p', f'port:={self._link}'] \
+                    if name == 'roadwatch_node' else []
+                self._procs[name] = start(package, name, *args)
+        except BaseException:
+            self.__exit__(None, None, None)
+            raise
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 traceback: TracebackType | None) -> None:
+        try:
+            if self._probe is not None:
+                # A node interrupted before rclpy has set up its signal handling would die
+                # of KeyboardInterrupt: let every live node join the graph first.
+                wait_until(self._all_joined, JOIN_TIMEOUT_S)
+            # the source first, the relay (whose final state is OFF) last
+            order = [DAQ[1], *(name for _, name in NODES)]
+            exits = {name: interrupt(self._procs[name]) for name in order if name in self._procs}
+            if self._probe is not None:
+                recorded = {topic: self._probe.messages(topic) for topic in RECORDED}
+                status = _latest_status(recorded[DIAGNOSTICS], 'controller_node')
+                self.run = GraphRun(
+                    samples=recorded[SAMPLES], estimates=recorded[ESTIMATE],
+                    states=recorded[STATE], commands=recorded[COMMAND], events=recorded[EVENT],
+                    pavement=recorded[PAVEMENT],
+                    controller_status={} if status is None
+                    else {kv.key: kv.value for kv in status.values},
+                    exits=exits)
+            if isinstance(exc, NodeExitError):
+                exc.add_note('\n'.join(f'--- {name} exited with {code}:\n{output}'
+                                        for name, (code, output) in exits.items() if code))
+        finally:
+            if self._probe is not None:
+                self._probe.close()
+            self._simulator.stop()
+
+    def _all_joined(self) -> bool:
+        joined = self.joined()
+        return all(name in joined or proc.poll() is not None
+                   for name, proc in self._procs.items())
+
+    def joined(self) -> set[str]:
+        """The started nodes that the ROS graph knows."""
+        return set(self._probe.node.get_node_names()) & set(self._procs)
+
+    def messages(self, topic: str) -> list[Any]:
+        """Everything recorded on `topic` so far (one of RECORDED)."""
+        return self._probe.messages(topic)
+
+    def wait(self, ready: Callable[[], bool], timeout_s: float) -> bool:
+        """Poll `ready` until it holds (True), or `timeout_s` passed or a stop was requested
+        (False); raises NodeExitError as soon as a node exits."""
+        def done() -> bool:
+            return ready() or self.stop_requested() \
+                or any(p.poll() is not None for p in self._procs.values())
+
+        wait_until(done, timeout_s)
+        exited = [name for name, proc in self._procs.items() if proc.poll() is not None]
+        if exited:
+            raise NodeExitError(f'node(s) exited unexpectedly: {", ".join(exited)}')
+        return ready()
+
+    def start_daq(self, timeout_s: float = 60.0) -> bool:
+        """Wait until the graph is matched, then start daq_node on the scenario.
+
+        Returns False, without starting it, when a stop was requested first; raises
+        RuntimeError when the graph does not match within `timeout_s`.
+        """
+        if not self.wait(self._matched, timeout_s):
+            if self.stop_requested():
+                return False
+            raise RuntimeError(f'timed out after {timeout_s:g} s waiting for the graph to match')
+        self.wait(self.stop_requested, SETTLE_S)
+        if self.stop_requested():
+            return False
+        self._procs[DAQ[1]] = start(*DAQ, '--ros-args', '-p', f'sim.scenario:={self.scenario}')
+        return True
+
+    @property
+    def daq_started(self) -> bool:
+        """Whether daq_node has been started."""
+        return DAQ[1] in self._procs
+
+    def daq_ended(self) -> bool:
+        """Whether daq_node has reported that its scenario is over."""
+        status = _latest_status(self.messages(DIAGNOSTICS), DAQ[1])
+        return status is not None and status.message == DAQ_ENDED
+
+    def _matched(self) -> bool:
+        graph = self._probe.node
+        return all(graph.count_publishers(topic) >= pubs
+                   and graph.count_subscribers(topic) >= subs
+                   for topic, (pubs, subs) in MATCHED_TOPICS.items()) \
+            and bool(self.messages(PAVEMENT)) and bool(self.messages(STATE))
 
 
 def run_graph(scenario: Path, pavement_f: float, workdir: Path, *, timeout_s: float = 120.0,
-              tail_s: float = 2.5) -> GraphRun:
+              tail_s: float = TAIL_S) -> GraphRun:
     """Drive `scenario` through the running graph at `pavement_f` °F pavement temperature.
 
-    Returns once the DAQ has sent the whole scenario and `tail_s` more seconds have passed
-    (the controller reports once a second). Raises RuntimeError when a node exits early
-    or the graph does not come up.
+    Returns once the DAQ has sent the whole scenario, `tail_s` more seconds have passed
+    and every node has stopped. Raises RuntimeError when a node exits early or the graph
+    does not come up.
     """
-    link = str(workdir / 'roadwatch')
-    procs: dict[str, subprocess.Popen] = {}
-    with RoadWatchSimulator(pavement_temperature_c=fahrenheit_to_celsius(pavement_f),
-                            link_path=link), TopicProbe('graph_recorder') as probe:
-        probe.record(SAMPLES, WheelSamples, qos_profile_sensor_data)
-        probe.record(STATE, ApplicatorState, STATE_QOS)
-        probe.record(COMMAND, ApplicationCommand, COMMAND_QOS)
-        probe.record(EVENT, SurfaceChangeEvent, EVENT_QOS)
-        probe.record(PAVEMENT, Temperature, qos_profile_sensor_data)
-        probe.record(DIAGNOSTICS, DiagnosticArray, 50)
-        try:
-            for package, name in NODES:
-                args = ['--ros-args', '-p', f'port:={link}'] if name == 'roadwatch_node' else []
-                procs[name] = start(package, name, *args)
-            _wait(procs, lambda: _matched(probe) and bool(probe.messages(PAVEMENT))
-                  and bool(probe.messages(STATE)), 60.0, 'the graph to match')
-            time.sleep(SETTLE_S)
-            procs[DAQ[1]] = start(*DAQ, '--ros-args', '-p', f'sim.scenario:={scenario}')
-            expected = _sample_count(scenario)
-            _wait(procs, lambda: _received(probe) >= expected or _quiet(probe, 2.0),
-                  timeout_s, f'{expected} samples')
-            time.sleep(tail_s)
-            recorded = {topic: probe.messages(topic) for topic in
-                        (SAMPLES, STATE, COMMAND, EVENT, PAVEMENT, DIAGNOSTICS)}
-        finally:
-            exits = {name: interrupt(proc) for name, proc in procs.items()}
-    return GraphRun(
-        samples=recorded[SAMPLES], states=recorded[STATE], commands=recorded[COMMAND],
-        events=recorded[EVENT], pavement=recorded[PAVEMENT],
-        controller_status=_status_values(recorded[DIAGNOSTICS], 'controller_node'),
-        exits=exits)
-
-
-def _wait(procs: dict[str, subprocess.Popen], ready: Callable[[], bool], timeout_s: float,
-          what: str) -> None:
-    """Wait for `ready`; fail at once, with its output, if any node has exited."""
-    def done_or_dead() -> bool:
-        return ready() or any(p.poll() is not None for p in procs.values())
-
-    if not wait_until(done_or_dead, timeout_s):
-        raise RuntimeError(f'timed out after {timeout_s:g} s waiting for {what}')
-    dead = {n: p for n, p in procs.items() if p.poll() is not None}
-    if dead:
-        outputs = '\n'.join(f'--- {n} exited with {p.returncode}:\n{p.communicate()[0]}'
-                            for n, p in dead.items())
-        raise RuntimeError(f'node(s) exited while waiting for {what}:\n{outputs}')
-
-
-def _matched(probe: TopicProbe) -> bool:
-    graph = probe.node
-    return all(graph.count_publishers(topic) >= pubs and graph.count_subscribers(topic) >= subs
-               for topic, (pubs, subs) in MATCHED_TOPICS.items())
-
-
-def _sample_count(scenario: Path) -> int:
-    """Samples of a constant-speed scenario (as `write_scenario` writes them)."""
-    loaded = load_scenario(scenario)
-    return math.floor(loaded.route_length_m / loaded.speed.speeds_mps[0]
-                      * loaded.sample_rate_hz)
-
-
-def _received(probe: TopicProbe) -> int:
-    batches = probe.messages(SAMPLES)
-    if not batches:
-        return 0
-    return batches[-1].first_sequence + len(batches[-1].speed)
-
-
-def _quiet(probe: TopicProbe, seconds: float) -> bool:
-    timed = probe.timed_messages(SAMPLES)
-    return bool(timed) and time.monotonic() - timed[-1][0] > seconds
+    with SimulatedDrive(scenario, pavement_f, workdir) as drive:
+        drive.start_daq()
+        if not drive.wait(drive.daq_ended, timeout_s):
+            raise RuntimeError(f'timed out after {timeout_s:g} s waiting for the end of '
+                               f'{scenario.name}')
+        time.sleep(tail_s)
+    assert drive.run is not None
+    return drive.run
 
 
 # --- analysis ---------------------------------------------------------------------------
-def _seconds(stamp: TimeMsg) -> float:
+def stamp_seconds(stamp: TimeMsg) -> float:
+    """A message stamp as ROS time in s."""
     return Time.from_msg(stamp).nanoseconds * 1e-9
+
+
+def per_sample(batches: Sequence[WheelSamples | FrictionEstimate],
+               field: str) -> tuple[np.ndarray, np.ndarray]:
+    """(sequence numbers, values of the per-sample array `field`) over `batches`."""
+    if not batches:
+        return np.zeros(0, np.int64), np.zeros(0)
+    seq = np.concatenate([b.first_sequence + np.arange(len(getattr(b, field)))
+                          for b in batches])
+    return seq, np.concatenate([np.asarray(getattr(b, field), float) for b in batches])
 
 
 class WheelTrack:
@@ -228,10 +329,9 @@ class WheelTrack:
         if not batches:
             raise ValueError('no wheel samples were recorded')
         rate = batches[0].sample_rate
-        seq = np.concatenate([b.first_sequence + np.arange(len(b.speed)) for b in batches])
-        speed = np.concatenate([np.asarray(b.speed) for b in batches])
+        seq, speed = per_sample(batches, 'speed')
         # stamp of sample 0: every batch gives it, the DAQ's clock is one line
-        zero = np.array([_seconds(b.header.stamp) - b.first_sequence / rate for b in batches])
+        zero = np.array([stamp_seconds(b.header.stamp) - b.first_sequence / rate for b in batches])
         seq, first = np.unique(seq, return_index=True)
         speed = speed[first]
         self.rate = rate
@@ -273,10 +373,11 @@ def _overlap(first: Intervals, second: Intervals) -> float:
     return sum(max(0.0, min(b, d) - max(a, c)) for a, b in first for c, d in second)
 
 
-def low_friction_road(scenario: Path, mu_threshold: float, step_m: float = 0.01) -> Intervals:
-    """Road intervals (m) where the scenario's true μ is below `mu_threshold`."""
+def low_friction_road(scenario: Path, mu_threshold: float, end_m: float,
+                      step_m: float = 0.01) -> Intervals:
+    """Road intervals (m) up to `end_m` where the scenario's true μ is below `mu_threshold`."""
     loaded = load_scenario(scenario)
-    x = np.arange(0.0, loaded.route_length_m + step_m / 2, step_m)
+    x = np.arange(0.0, end_m + step_m / 2, step_m)
     low = np.concatenate(([False], surface_mu(x, loaded.surfaces) < mu_threshold, [False]))
     edges = np.flatnonzero(np.diff(low.astype(np.int8)))
     return [(float(x[a]), float(x[b - 1])) for a, b in zip(edges[::2], edges[1::2],
@@ -287,16 +388,16 @@ def relay_on_intervals(states: Sequence[ApplicatorState]) -> list[tuple[float, f
     """ROS time intervals (s) during which the relay made the applicator spread."""
     intervals: list[tuple[float, float]] = []
     on_since: float | None = None
-    ordered = sorted(states, key=lambda s: _seconds(s.header.stamp))
+    ordered = sorted(states, key=lambda s: stamp_seconds(s.header.stamp))
     for state in ordered:
-        t = _seconds(state.header.stamp)
+        t = stamp_seconds(state.header.stamp)
         if state.applicator_on and on_since is None:
             on_since = t
         elif not state.applicator_on and on_since is not None:
             intervals.append((on_since, t))
             on_since = None
     if on_since is not None:
-        intervals.append((on_since, _seconds(ordered[-1].header.stamp)))
+        intervals.append((on_since, stamp_seconds(ordered[-1].header.stamp)))
     return intervals
 
 
@@ -323,53 +424,95 @@ class Coverage:
 
 def spreader_coverage(run: GraphRun, scenario: Path, wheel_to_spreader_m: float,
                       response_s: float, mu_threshold: float) -> Coverage:
-    """Material on the road: spreader position `response_s` after each relay edge."""
+    """Material on the road: spreader position `response_s` after each relay edge.
+
+    Both the low-friction road and the treated road end where the spreader was at the
+    DAQ's last sample: the end of the road the scenario measured.
+    """
     track = WheelTrack(run.samples)
-    treated = [(float(track.position(on + response_s)) - wheel_to_spreader_m,
-                float(track.position(off + response_s)) - wheel_to_spreader_m)
-               for on, off in relay_on_intervals(run.states)]
-    low = low_friction_road(scenario, mu_threshold)
+    end_m = float(track.position_m[-1]) - wheel_to_spreader_m
+    spread = [(float(track.position(on + response_s)) - wheel_to_spreader_m,
+               float(track.position(off + response_s)) - wheel_to_spreader_m)
+              for on, off in relay_on_intervals(run.states)]
+    treated = [(a, min(b, end_m)) for a, b in spread if a < end_m]
+    low = low_friction_road(scenario, mu_threshold, end_m)
     return Coverage(low, treated, _length(low), _length(treated), _overlap(treated, low))
 
 
 MATCH_WINDOW_S = 2.0
-"""A decision up to this long after a true edge of its direction belongs to that edge."""
+"""A decision up to this long after the wheel passed a true edge of its direction belongs
+to that edge."""
+
+
+@dataclass(frozen=True)
+class RoadEdge:
+    """Where the true μ crosses the low-friction threshold, in road metres.
+
+    A decision of its direction made once the wheel is past `from_m`, and at most
+    `MATCH_WINDOW_S` after it passed `at_m`, reacts to it; its delay counts from `at_m`.
+    """
+
+    low_friction: bool
+    """True: into low friction."""
+    from_m: float
+    at_m: float
+
+
+def threshold_edges(low_friction: Intervals) -> list[RoadEdge]:
+    """The ends of the low-friction road intervals, each a point edge."""
+    return sorted([RoadEdge(True, a, a) for a, _ in low_friction]
+                  + [RoadEdge(False, b, b) for _, b in low_friction], key=lambda e: e.at_m)
+
+
+def transition_edges(scenario: Path, mu_threshold: float) -> list[RoadEdge]:
+    """The scenario's surface transitions across `mu_threshold`, each counted from its
+    zone's start and timed at its midpoint."""
+    edges: list[RoadEdge] = []
+    for before, after in itertools.pairwise(load_scenario(scenario).surfaces):
+        if (before.mu < mu_threshold) != (after.mu < mu_threshold):
+            edges.append(RoadEdge(after.mu < mu_threshold, after.start_m,
+                                  after.start_m + after.transition_m / 2))
+    return edges
 
 
 @dataclass(frozen=True)
 class DetectorEdge:
     """One low-friction decision of the change detector against the true road edge.
 
-    `road_edge_m` is None for a spurious decision (no true edge of its direction in the
-    `MATCH_WINDOW_S` before it); the delays are then NaN.
+    `road_edge_m` is None for a spurious decision (no true edge of its direction it could
+    react to); the delays are then NaN.
     """
 
     low_friction: bool
     wheel_m: float
+    time_s: float
+    """s from the drive's first sample to the sample the decision holds from."""
     road_edge_m: float | None
     decision_delay_s: float
-    """From the wheel crossing the true edge to the sample the decision holds from."""
+    """From the wheel passing the edge to the sample the decision holds from."""
     crossing_error_s: float
-    """The detector's estimated crossing time minus the true one."""
+    """The detector's estimated crossing time minus the wheel's at the edge."""
 
 
-def detector_edges(run: GraphRun, low_friction: Intervals) -> list[DetectorEdge]:
-    """Each decision event, paired with the true edge (μ threshold crossing) it reacts to."""
+def detector_edges(run: GraphRun, edges: Sequence[RoadEdge]) -> list[DetectorEdge]:
+    """Each decision event, paired with the true edge (`edges`, by road order) it reacts to."""
     track = WheelTrack(run.samples)
-    edges: list[DetectorEdge] = []
+    found: list[DetectorEdge] = []
     for event in sorted(run.events, key=lambda e: e.sequence):
         decided = track.t0 + event.sequence / track.rate
         crossed = track.t0 + event.change_sequence / track.rate
-        true_edges = [a if event.low_friction else b for a, b in low_friction]
-        recent = [x for x in true_edges if 0.0 <= decided - track.time_at(x) <= MATCH_WINDOW_S]
         wheel_m = float(track.position(decided))
+        time_s = event.sequence / track.rate
+        recent = [e for e in edges if e.low_friction == event.low_friction
+                  and track.time_at(e.from_m) <= decided <= track.time_at(e.at_m) + MATCH_WINDOW_S]
         if not recent:
-            edges.append(DetectorEdge(event.low_friction, wheel_m, None, math.nan, math.nan))
+            found.append(DetectorEdge(event.low_friction, wheel_m, time_s, None, math.nan,
+                                      math.nan))
             continue
-        true_time = track.time_at(recent[-1])
-        edges.append(DetectorEdge(event.low_friction, wheel_m, recent[-1],
-                                  decided - true_time, crossed - true_time))
-    return edges
+        edge_time = track.time_at(recent[-1].at_m)
+        found.append(DetectorEdge(event.low_friction, wheel_m, time_s, recent[-1].at_m,
+                                  decided - edge_time, crossed - edge_time))
+    return found
 
 
 def late_command_latencies(run: GraphRun) -> list[float]:
@@ -382,9 +525,9 @@ def late_command_latencies(run: GraphRun) -> list[float]:
     decisions = sorted((track.t0 + e.sequence / track.rate, e.low_friction) for e in run.events)
     latencies: list[float] = []
     previous = False
-    for command in sorted(run.commands, key=lambda c: _seconds(c.header.stamp)):
+    for command in sorted(run.commands, key=lambda c: stamp_seconds(c.header.stamp)):
         if command.apply != previous and command.late:
-            issued = _seconds(command.header.stamp)
+            issued = stamp_seconds(command.header.stamp)
             causes = [t for t, low in decisions if low == command.apply and t <= issued]
             if causes:
                 latencies.append(issued - causes[-1])

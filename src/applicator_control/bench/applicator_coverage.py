@@ -51,6 +51,7 @@ from graph_runner import (  # noqa: E402
     late_command_latencies,
     run_graph,
     spreader_coverage,
+    threshold_edges,
     write_scenario,
 )
 
@@ -95,9 +96,9 @@ def drive(speed_mph: float, seed: int, pavement_f: float, workdir: Path) -> Resu
         print(f'  warning: {", ".join(failed)} did not exit cleanly', file=sys.stderr)
     coverage = spreader_coverage(run, scenario, config['wheel_to_spreader_m'],
                                  config['response_s'], config['mu_on_below'])
-    return Result(speed_mph, seed, coverage, run.controller_status,
-                  detector_edges(run, coverage.low_friction), late_command_latencies(run),
-                  time.monotonic() - started)
+    edges = detector_edges(run, threshold_edges(coverage.low_friction))
+    return Result(speed_mph, seed, coverage, run.controller_status, edges,
+                  late_command_latencies(run), time.monotonic() - started)
 
 
 COLUMNS = (
