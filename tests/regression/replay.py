@@ -5,15 +5,17 @@
 `replay` starts the three friction nodes (`reliable:=true`), controller_node and
 relay_node (sim backend), all on the bag's time (`use_sim_time:=true`), waits until the
 graph is matched, then plays the bag's inputs with the `play` tool (`publish_clock:=true`,
-reliable keep-all QoS, `rate_factor` × real time) and records what the graph publishes.
-After the bag the clock runs on for TAIL_S of data time, as it would on the truck when the
-wheel stops reporting: the controller must then find the estimate stale and switch off.
+`rate_factor:=0`: as fast as the subscribers take the messages, reliable keep-all) and
+records what the graph publishes. After the bag the clock runs on for TAIL_S of data time,
+as it would on the truck when the wheel stops reporting: the controller must then find the
+estimate stale and switch the applicator off.
 
-Every time in the metrics is data time (the bag's clock), so they do not depend on how
-fast this machine replayed, as long as the graph keeps up with the clock: the controller
-takes an estimate older than 0.5 s for a fault. `replay_in_step` therefore measures how
-far the clock ran ahead of the estimates and replays more slowly if that exceeded
-MAX_LAG_S. `key_metrics` turns a recording into the dictionary kept as a golden file,
+The controller judges its inputs by their age on the clock (an estimate older than 0.5 s
+is a fault), so the clock must not run ahead of the friction nodes. The graph's processes
+get LOCKSTEP_PROFILE, which bounds the sample streams' queues: the player then waits for
+the slowest node, and the clock stays within a few batches of the estimates however fast
+or loaded the machine is. `Recording.max_lag_s` measures it. Every time in the metrics is
+data time. `key_metrics` turns a recording into the dictionary kept as a golden file,
 `compare` lists what differs beyond the tolerances below.
 """
 
@@ -21,8 +23,10 @@ from __future__ import annotations
 
 import _workspace  # noqa: F401  (scripts/ and tests/ on sys.path, DDS isolated)
 import argparse
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
+import os
 from pathlib import Path
 import subprocess
 import threading
@@ -51,7 +55,9 @@ from make_bags import BAG_DIR, PAVEMENT
 from node_processes import interrupt, start, wait_until
 from topic_probe import TopicProbe
 
-GOLDEN_DIR = Path(__file__).resolve().parent / 'golden'
+HERE = Path(__file__).resolve().parent
+GOLDEN_DIR = HERE / 'golden'
+LOCKSTEP_PROFILE = HERE / 'lockstep_fastdds.xml'
 
 SAMPLES = '/friction_wheel/samples'
 COMPENSATED = '/friction_wheel/compensated'
@@ -102,16 +108,18 @@ MATCHED: dict[str, tuple[int, int]] = {
 SETTLE_S = 1.0
 """s after the graph looks matched from here, so every node has matched its peers too."""
 
-RATES = (3.0, 1.5, 1.0)
-"""Replay speeds (× real time) `replay_in_step` tries in turn until the graph keeps up."""
-MAX_LAG_S = 0.25
-"""Data s the clock may run ahead of the newest estimate: half the controller's estimate
-timeout, and within EDGE_TOLERANCE_S."""
+RATE_FACTOR = 0.0
+"""As fast as the subscribers take the messages."""
+MAX_LAG_S = 0.3
+"""Data s the clock may run ahead of the newest estimate: well within the controller's
+0.5 s estimate timeout (the lock-step profile keeps it near 0.2 s)."""
 TAIL_S = 3.0
 """s of data time the clock runs on after the bag: the estimate times out after 0.5 s,
 the OFF edge then waits L/V (0.67 s at the slowest bag's 20 mph)."""
 TAIL_STEP_S = 0.01
-"""s of data time per /clock tick of the tail (the controller's control period)."""
+"""s of data time per /clock tick of the tail (the controller's control period) ..."""
+TAIL_RATE_FACTOR = 2.0
+"""... at this many times real time."""
 
 # --- metrics and tolerances ------------------------------------------------------------
 MU_DECIMALS = 3
@@ -126,7 +134,7 @@ MU_TOLERANCE = 0.002
 stream, so it only absorbs the rounding."""
 EDGE_TOLERANCE_S = 0.3
 """Data s an applicator or relay edge may move: a late edge takes effect when the
-controller sees the decision, the graph's latency times the rate factor later."""
+controller sees the decision, which the clock's lead over the estimates (MAX_LAG_S) moves."""
 ALERT_TOLERANCE_S = 1.1
 """Alert episodes come from the controller's 1 Hz report: start and end within a period."""
 TIMER_COUNT_TOLERANCE = 0.15
@@ -168,6 +176,21 @@ def _node_args(name: str, overrides: Mapping[str, Mapping[str, object]]) -> list
     for key, value in overrides.get(name, {}).items():
         args += ['-p', f'{key}:={value}']
     return args
+
+
+@contextmanager
+def _environment(**values: str) -> Iterator[None]:
+    """os.environ with `values` set, for the processes started meanwhile."""
+    saved = {name: os.environ.get(name) for name in values}
+    os.environ.update(values)
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                del os.environ[name]
+            else:
+                os.environ[name] = value
 
 
 def _graph_matched(probe: TopicProbe) -> bool:
@@ -239,24 +262,23 @@ class Arrivals:
 
 
 class ClockRunner:
-    """Runs /clock on from `from_ns`, TAIL_STEP_S of data time per tick, at `rate_factor`
-    × real time (at least real time), on a thread of its own until closed.
+    """Runs /clock on from `from_ns`, TAIL_STEP_S of data time per tick at TAIL_RATE_FACTOR
+    × real time, on a thread of its own until closed.
 
     It keeps running while the nodes are stopped: relay_node on the bag's time only sees
     Ctrl-C while its clock advances.
     """
 
-    def __init__(self, probe: TopicProbe, from_ns: int, rate_factor: float) -> None:
+    def __init__(self, probe: TopicProbe, from_ns: int) -> None:
         self._publisher = probe.publisher(CLOCK, Clock, 10)
         self.now_ns = from_ns
-        self._pace_s = TAIL_STEP_S / max(rate_factor, 1.0)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
 
     def _run(self) -> None:
         step_ns = round(TAIL_STEP_S * 1e9)
-        while not self._stop.wait(self._pace_s):
+        while not self._stop.wait(TAIL_STEP_S / TAIL_RATE_FACTOR):
             self.now_ns += step_ns
             self._publisher.publish(Clock(clock=Time(nanoseconds=self.now_ns).to_msg()))
 
@@ -265,12 +287,12 @@ class ClockRunner:
         self._thread.join()
 
 
-def replay(bag: Path, rate_factor: float,
-           overrides: Mapping[str, Mapping[str, object]] | None = None,
+def replay(bag: Path, overrides: Mapping[str, Mapping[str, object]] | None = None, *,
+           rate_factor: float = RATE_FACTOR, lockstep: bool = True,
            count_streams: bool = False, timeout_s: float = 900.0) -> Recording:
-    """Play `bag` through the graph at `rate_factor` (0: as fast as the subscribers take
-    it) and record its outputs, and with `count_streams` every stream the bag's messages
-    cross. `overrides`: node name -> {parameter: value}."""
+    """Play `bag` through the graph and record its outputs, with `count_streams` also
+    every stream the bag's messages cross. `overrides`: node name -> {parameter: value};
+    `lockstep`: give the processes LOCKSTEP_PROFILE (else Fast DDS's defaults)."""
     overrides = overrides or {}
     published, end_ns = bag_summary(bag)
     recorded = {**RECORDED, **(STREAMS if count_streams else {})}
@@ -280,21 +302,25 @@ def replay(bag: Path, rate_factor: float,
         for topic, (msg_type, qos) in recorded.items():
             probe.record(topic, msg_type, qos)
         arrivals = Arrivals(probe)
+        profile = {'FASTRTPS_DEFAULT_PROFILES_FILE': str(LOCKSTEP_PROFILE)} if lockstep else {}
         try:
-            for package, name in GRAPH:
-                procs[name] = start(package, name, *_node_args(name, overrides))
+            with _environment(**profile):
+                for package, name in GRAPH:
+                    procs[name] = start(package, name, *_node_args(name, overrides))
             _wait(procs, lambda: _graph_matched(probe), 60.0, 'the graph to match')
             time.sleep(SETTLE_S)
             subscribers = MATCHED[SAMPLES][1] + (1 if SAMPLES in recorded else 0)
-            procs['play'] = start(
-                'daq_driver', 'play', '--ros-args', '-p', f'bag:={bag}',
-                '-p', f'rate_factor:={rate_factor}', '-p', 'publish_clock:=true',
-                '-p', 'reliable:=true', '-p', f'topics:=[{",".join(INPUTS)}]',
-                '-p', f'wait_for_subscribers:={subscribers}')
+            with _environment(**profile):
+                procs['play'] = start(
+                    'daq_driver', 'play', '--ros-args', '-p', f'bag:={bag}',
+                    '-p', f'rate_factor:={rate_factor}', '-p', 'publish_clock:=true',
+                    '-p', 'reliable:=true', '-p', f'topics:=[{",".join(INPUTS)}]',
+                    '-p', f'wait_for_subscribers:={subscribers}')
             _wait(procs, lambda: arrivals.newest_clock_ns >= end_ns
                   or procs['play'].poll() is not None, timeout_s, 'the end of the bag')
-            clock = ClockRunner(probe, end_ns, rate_factor)
-            code, out = interrupt(procs.pop('play'), timeout=60.0)  # it exits by itself
+            clock = ClockRunner(probe, end_ns)
+            _wait(procs, lambda: procs['play'].poll() is not None, 60.0, 'the player to exit')
+            code, out = interrupt(procs.pop('play'))
             if code != 0:
                 raise RuntimeError(f'play exited with {code}:\n{out}')
             _wait(procs, lambda: len(probe.messages(ESTIMATE)) >= published[SAMPLES], 120.0,
@@ -305,27 +331,18 @@ def replay(bag: Path, rate_factor: float,
             lag_s = arrivals.lag_s(messages[ESTIMATE])
             wall_s = arrivals.wall_s(end_ns)
         finally:
-            exits = {name: interrupt(proc) for name, proc in procs.items()}
-            if clock is not None:
-                clock.close()
+            exits = {name: interrupt(procs.pop(name)) for name in ('play',) if name in procs}
+            # relay_node sees Ctrl-C only while its clock advances; the others stop more
+            # cleanly on a still clock (rclpy can fail taking a message during shutdown)
+            clock = clock or ClockRunner(probe, max(arrivals.newest_clock_ns, 0))
+            if 'relay_node' in procs:
+                exits['relay_node'] = interrupt(procs.pop('relay_node'))
+            clock.close()
+            exits.update({name: interrupt(proc) for name, proc in procs.items()})
     failed = {name: out for name, (code, out) in exits.items() if code != 0}
     if failed:
         raise RuntimeError(f'node(s) did not stop cleanly: {failed}')
     return Recording(bag, rate_factor, messages, published, end_ns * 1e-9, wall_s, lag_s)
-
-
-def replay_in_step(bag: Path, overrides: Mapping[str, Mapping[str, object]] | None = None,
-                   rates: Sequence[float] = RATES,
-                   log: Callable[[str], None] = print) -> Recording:
-    """`replay` at the first of `rates` at which the graph keeps up with the clock."""
-    for rate in rates:
-        recording = replay(bag, rate, overrides)
-        if recording.max_lag_s <= MAX_LAG_S:
-            break
-        log(f'{bag.name}: the clock ran {recording.max_lag_s:.2f} s ahead of the '
-            f'estimates at rate {rate:g} (limit {MAX_LAG_S:g} s)'
-            + ('; replaying more slowly' if rate != rates[-1] else ''))
-    return recording
 
 
 def _seconds(stamp: TimeMsg) -> float:
@@ -600,11 +617,13 @@ def replay_note(recording: Recording) -> str:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('name', help='bag under tests/regression/bags/, or a bag directory')
-    parser.add_argument('--rate', type=float, help='rate factor (default: in step, '
-                        f'the first of {", ".join(f"{r:g}" for r in RATES)} that keeps up)')
+    parser.add_argument('--rate', type=float, default=RATE_FACTOR,
+                        help='rate factor of the player (default 0: as fast as the graph)')
+    parser.add_argument('--no-lockstep', action='store_true',
+                        help=f'Fast DDS defaults instead of {LOCKSTEP_PROFILE.name}')
     args = parser.parse_args()
     bag = Path(args.name) if Path(args.name).is_dir() else BAG_DIR / args.name
-    recording = replay(bag, args.rate) if args.rate is not None else replay_in_step(bag)
+    recording = replay(bag, rate_factor=args.rate, lockstep=not args.no_lockstep)
     metrics = key_metrics(recording)
     print(yaml.safe_dump(metrics, sort_keys=False))
     print(replay_note(recording))
