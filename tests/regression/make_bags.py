@@ -58,11 +58,12 @@ BAGS: tuple[RegressionBag, ...] = (
     RegressionBag('skid_pad_50mph', 'skid_pad_50mph'),
     RegressionBag('dry_drive_manoeuvres', 'long_dry_drive', duration_s=75.0),
     RegressionBag('roadwatch_dropout', str(HERE / 'scenarios' / 'roadwatch_dropout.yaml'),
-                  pavement_gap_s=(16.0, 24.0)),
+                  pavement_gap_s=(4.0, 14.0)),
 )
 """The committed bags. The dry drive's 75 s hold two lane changes, a bump and the start
-of a curve; the dropout's 8 s gap on the ice is longer than the controller's
-max_temperature_age_s (5 s)."""
+of a curve. In the dropout the temperature is stale (older than the controller's
+max_temperature_age_s, 5 s) from 9 s to 14 s, while the truck reaches the ice (10.7 s):
+no material until the temperature is back."""
 
 
 def bag_named(name: str) -> RegressionBag:

@@ -21,7 +21,6 @@ data time. `key_metrics` turns a recording into the dictionary kept as a golden 
 
 from __future__ import annotations
 
-import _workspace  # noqa: F401  (scripts/ and tests/ on sys.path, DDS isolated)
 import argparse
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -33,8 +32,10 @@ import threading
 import time
 from typing import Any
 
+import _workspace  # noqa: F401  (scripts/ and tests/ on sys.path, DDS isolated)
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from make_bags import BAGS, PAVEMENT, bag_named
 import numpy as np
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
@@ -50,7 +51,6 @@ from friction_msgs.msg import (
     SurfaceChangeEvent,
     WheelSamples,
 )
-from make_bags import BAG_DIR, PAVEMENT
 
 from node_processes import interrupt, start, wait_until
 from topic_probe import TopicProbe
@@ -91,6 +91,7 @@ STREAMS: dict[str, tuple[type, QoSProfile]] = {
     SAMPLES: (WheelSamples, KEEP_ALL),
     COMPENSATED: (WheelSamples, KEEP_ALL),
     PAVEMENT: (Temperature, KEEP_ALL),
+    CLOCK: (Clock, KEEP_ALL),
 }
 """Also recorded when every stream is counted (the replay-speed benchmark)."""
 
@@ -107,12 +108,16 @@ MATCHED: dict[str, tuple[int, int]] = {
 }
 SETTLE_S = 1.0
 """s after the graph looks matched from here, so every node has matched its peers too."""
+RELAY_WATCHDOG_S = 10.0
+"""relay_node's watchdog counts wall time while the heartbeat comes every 0.2 s of data
+time: its default 1 s would trip whenever the replay pauses (the player waiting for the
+slowest node, a busy machine)."""
 
 RATE_FACTOR = 0.0
 """As fast as the subscribers take the messages."""
-MAX_LAG_S = 0.3
-"""Data s the clock may run ahead of the newest estimate: well within the controller's
-0.5 s estimate timeout (the lock-step profile keeps it near 0.2 s)."""
+MAX_LAG_S = 0.4
+"""Data s the clock may run ahead of the newest estimate: within the controller's 0.5 s
+estimate timeout (the lock-step profile keeps it near 0.2 s)."""
 TAIL_S = 3.0
 """s of data time the clock runs on after the bag: the estimate times out after 0.5 s,
 the OFF edge then waits L/V (0.67 s at the slowest bag's 20 mph)."""
@@ -173,6 +178,8 @@ def _node_args(name: str, overrides: Mapping[str, Mapping[str, object]]) -> list
     args = ['--ros-args', '-p', 'use_sim_time:=true']
     if name in FRICTION_NODES:
         args += ['-p', 'reliable:=true']
+    if name == 'relay_node':
+        args += ['-p', f'watchdog_s:={RELAY_WATCHDOG_S}']
     for key, value in overrides.get(name, {}).items():
         args += ['-p', f'{key}:={value}']
     return args
@@ -262,16 +269,18 @@ class Arrivals:
 
 
 class ClockRunner:
-    """Runs /clock on from `from_ns`, TAIL_STEP_S of data time per tick at TAIL_RATE_FACTOR
-    × real time, on a thread of its own until closed.
+    """Runs /clock on from `from_ns` once `ready()`, TAIL_STEP_S of data time per tick at
+    TAIL_RATE_FACTOR × real time, on a thread of its own until closed.
 
     It keeps running while the nodes are stopped: relay_node on the bag's time only sees
     Ctrl-C while its clock advances.
     """
 
-    def __init__(self, probe: TopicProbe, from_ns: int) -> None:
+    def __init__(self, probe: TopicProbe, from_ns: int,
+                 ready: Callable[[], bool] = lambda: True) -> None:
         self._publisher = probe.publisher(CLOCK, Clock, 10)
         self.now_ns = from_ns
+        self._ready = ready
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
@@ -279,8 +288,14 @@ class ClockRunner:
     def _run(self) -> None:
         step_ns = round(TAIL_STEP_S * 1e9)
         while not self._stop.wait(TAIL_STEP_S / TAIL_RATE_FACTOR):
+            if not self._ready():
+                continue
             self.now_ns += step_ns
             self._publisher.publish(Clock(clock=Time(nanoseconds=self.now_ns).to_msg()))
+
+    def run_free(self) -> None:
+        """Tick from now on, ready or not."""
+        self._ready = lambda: True
 
     def close(self) -> None:
         self._stop.set()
@@ -318,12 +333,16 @@ def replay(bag: Path, overrides: Mapping[str, Mapping[str, object]] | None = Non
                     '-p', f'wait_for_subscribers:={subscribers}')
             _wait(procs, lambda: arrivals.newest_clock_ns >= end_ns
                   or procs['play'].poll() is not None, timeout_s, 'the end of the bag')
-            clock = ClockRunner(probe, end_ns)
+
+            def estimated() -> bool:
+                return len(probe.messages(ESTIMATE)) >= published[SAMPLES]
+            clock = ClockRunner(probe, end_ns, ready=estimated)
             _wait(procs, lambda: procs['play'].poll() is not None, 60.0, 'the player to exit')
             code, out = interrupt(procs.pop('play'))
             if code != 0:
-                raise RuntimeError(f'play exited with {code}:\n{out}')
-            _wait(procs, lambda: len(probe.messages(ESTIMATE)) >= published[SAMPLES], 120.0,
+                got = ', '.join(f'{t} {len(probe.messages(t))}' for t in recorded)
+                raise RuntimeError(f'play exited with {code}; received so far: {got}\n{out}')
+            _wait(procs, estimated, timeout_s,
                   f'the estimates of all {published[SAMPLES]} sample batches')
             _wait(procs, lambda: clock.now_ns >= end_ns + TAIL_S * 1e9, 60.0, 'the tail')
             time.sleep(0.2)  # the last command and state follow the last tick
@@ -335,6 +354,7 @@ def replay(bag: Path, overrides: Mapping[str, Mapping[str, object]] | None = Non
             # relay_node sees Ctrl-C only while its clock advances; the others stop more
             # cleanly on a still clock (rclpy can fail taking a message during shutdown)
             clock = clock or ClockRunner(probe, max(arrivals.newest_clock_ns, 0))
+            clock.run_free()
             if 'relay_node' in procs:
                 exits['relay_node'] = interrupt(procs.pop('relay_node'))
             clock.close()
@@ -402,16 +422,18 @@ def mu_segments(truth: np.ndarray, estimate: np.ndarray, rate_hz: float) -> list
 
 
 def decisions(events: Sequence[SurfaceChangeEvent], rate_hz: float) -> list[dict]:
-    """Each decision transition of the change detector, in sample order."""
+    """Each decision transition of the change detector, in sample order: the sample it
+    holds from and the one where the detector places the wheel's crossing."""
     return [{'sequence': int(e.sequence), 'time_s': _t(e.sequence / rate_hz),
-             'low_friction': bool(e.low_friction), 'mu_before': _mu(e.mu_before),
-             'mu_after': _mu(e.mu_after)}
+             'change_sequence': int(e.change_sequence), 'low_friction': bool(e.low_friction),
+             'mu_before': _mu(e.mu_before), 'mu_after': _mu(e.mu_after)}
             for e in sorted(events, key=lambda e: e.sequence)]
 
 
 def _command_reason(reason: str) -> str:
-    """The control-law reason of a command: 'apply' for spot treatment, else the stop's."""
-    if not reason.startswith('stop: '):
+    """The control-law reason in a command's text: 'apply' for spot treatment, else the
+    reason of the stop ('stop: temperature_stale: ...')."""
+    if reason.startswith('spot treatment'):
         return 'apply'
     return reason.removeprefix('stop: ').split(':', 1)[0]
 
@@ -475,7 +497,7 @@ def key_metrics(recording: Recording) -> dict[str, Any]:
             EVENT: len(messages[EVENT]),
             COMMAND: len(messages[COMMAND]),
             STATE: len(states),
-            DIAGNOSTICS: len(reports),
+            f'{DIAGNOSTICS} (controller_node)': len(reports),
         },
         'decisions': decisions(messages[EVENT], rate_hz),
         'mu_segments': mu_segments(truth, _estimated_mu(estimates, len(truth)), rate_hz),
@@ -496,7 +518,8 @@ def _close(a: float | None, b: float | None, tolerance: float) -> bool:
 def _same(metric: str, old: dict, new: dict) -> bool:
     """Whether two items of a list metric agree within the metric's tolerances."""
     if metric == 'decisions':
-        return (old['sequence'], old['low_friction']) == (new['sequence'], new['low_friction']) \
+        exact = ('sequence', 'change_sequence', 'low_friction')
+        return all(old.get(k) == new.get(k) for k in exact) \
             and _close(old['mu_before'], new['mu_before'], MU_TOLERANCE) \
             and _close(old['mu_after'], new['mu_after'], MU_TOLERANCE)
     if metric == 'mu_segments':
@@ -515,7 +538,8 @@ def _same(metric: str, old: dict, new: dict) -> bool:
 def _describe(metric: str, item: dict) -> str:
     if metric == 'decisions':
         level = 'low' if item['low_friction'] else 'high'
-        return (f'sample {item["sequence"]} ({item["time_s"]:.2f} s): {level} friction, '
+        return (f'sample {item["sequence"]} ({item["time_s"]:.2f} s, crossed at '
+                f'{item.get("change_sequence", "?")}): {level} friction, '
                 f'mu {item["mu_before"]:.3f} -> {item["mu_after"]:.3f}')
     if metric == 'mu_segments':
         mean = 'none valid' if item['mu_mean'] is None else f'{item["mu_mean"]:.3f}'
@@ -589,8 +613,8 @@ def golden_path(name: str) -> Path:
 
 
 GOLDEN_HEADER = """\
-# Key metrics of replaying tests/regression/bags/{name} through the graph (data times in s).
-# Generated by `python tests/regression/regenerate.py --only {name}`: do not edit by hand.
+# Key metrics of tests/regression/bags/{name} replayed through the graph; times in data s.
+# Written by `python tests/regression/regenerate.py --only {name}`, not by hand.
 """
 
 
@@ -616,13 +640,13 @@ def replay_note(recording: Recording) -> str:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('name', help='bag under tests/regression/bags/, or a bag directory')
+    parser.add_argument('name', help=f'{", ".join(b.name for b in BAGS)}, or a bag directory')
     parser.add_argument('--rate', type=float, default=RATE_FACTOR,
                         help='rate factor of the player (default 0: as fast as the graph)')
     parser.add_argument('--no-lockstep', action='store_true',
                         help=f'Fast DDS defaults instead of {LOCKSTEP_PROFILE.name}')
     args = parser.parse_args()
-    bag = Path(args.name) if Path(args.name).is_dir() else BAG_DIR / args.name
+    bag = Path(args.name) if Path(args.name).is_dir() else bag_named(args.name).path
     recording = replay(bag, rate_factor=args.rate, lockstep=not args.no_lockstep)
     metrics = key_metrics(recording)
     print(yaml.safe_dump(metrics, sort_keys=False))

@@ -1,12 +1,13 @@
-# Dry asphalt onto a long icy stretch at 25 mph: the RoadWatch pavement temperature of the
-# regression bag stops for 8 s while the truck is on the ice (tests/regression/make_bags.py).
+# Dry asphalt onto a long icy stretch at 25 mph. In the regression bag the RoadWatch
+# pavement temperature stops for 10 s, from the dry road until well onto the ice
+# (tests/regression/make_bags.py).
 name: roadwatch_dropout
-description: Dry asphalt, then 360 m of ice at 25 mph (pavement temperature drops out)
+description: Dry asphalt, then 300 m of ice at 25 mph (pavement temperature drops out)
 seed: 41
-route_length_m: 440
+route_length_m: 420
 speed_unit: mph
 speed: {constant: 25}
 roughness: average
 surfaces:
-  - {surface: dry_asphalt, length_m: 80}
+  - {surface: dry_asphalt, length_m: 120}
   - {surface: ice, transition_m: 2}

@@ -3,15 +3,15 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 39350000000
+    nanoseconds: 37575000000
   files:
   - duration:
-      nanoseconds: 39350000000
-    message_count: 3214
+      nanoseconds: 37575000000
+    message_count: 3065
     path: roadwatch_dropout.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 3214
+  message_count: 3065
   relative_file_paths:
   - roadwatch_dropout.mcap
   ros_distro: rosbags
@@ -19,7 +19,7 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 0
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 1575
+  - message_count: 1504
     topic_metadata:
       name: /friction_wheel/samples
       offered_qos_profiles: []
@@ -27,7 +27,7 @@ rosbag2_bagfile_information:
       type: friction_msgs/msg/WheelSamples
       type_description_hash: 
         RIHS01_6f9145716824fa3ee476feb9a0e0c30dc4bec206be02932cab42a6754f0cac40
-  - message_count: 1575
+  - message_count: 1504
     topic_metadata:
       name: /ground_truth/friction
       offered_qos_profiles: []
@@ -35,7 +35,7 @@ rosbag2_bagfile_information:
       type: friction_msgs/msg/FrictionEstimate
       type_description_hash: 
         RIHS01_1e89c0eb148a1cc794c40ef7a1353b78fe7d8878aa9b446c92ce269eb11fcfef
-  - message_count: 64
+  - message_count: 57
     topic_metadata:
       name: /roadwatch/pavement_temperature
       offered_qos_profiles: []

@@ -1,0 +1,24 @@
+# Key metrics of tests/regression/bags/dry_drive_manoeuvres replayed through the graph; times in data s.
+# Written by `python tests/regression/regenerate.py --only dry_drive_manoeuvres`, not by hand.
+counts:
+  /friction_wheel/samples: 3000
+  /roadwatch/pavement_temperature: 150
+  /friction/estimate: 3000
+  /friction/surface_event: 0
+  /applicator/command: 391
+  /applicator/state: 1139
+  /diagnostics (controller_node): 78
+decisions: []
+mu_segments:
+- from_s: 0.0
+  to_s: 75.0
+  mu_true: 0.85
+  mu_mean: 0.832
+applicator_edges: []
+relay_edges: []
+relay_ended_off: true
+alerts:
+- reason: friction_invalid
+  from_s: 76.0
+  to_s: 78.0
+  reports: 3

@@ -1,0 +1,50 @@
+# Key metrics of tests/regression/bags/roadwatch_dropout replayed through the graph; times in data s.
+# Written by `python tests/regression/regenerate.py --only roadwatch_dropout`, not by hand.
+counts:
+  /friction_wheel/samples: 1504
+  /roadwatch/pavement_temperature: 57
+  /friction/estimate: 1504
+  /friction/surface_event: 1
+  /applicator/command: 206
+  /applicator/state: 615
+  /diagnostics (controller_node): 40
+decisions:
+- sequence: 4448
+  time_s: 11.1
+  change_sequence: 4311
+  low_friction: true
+  mu_before: 0.821
+  mu_after: 0.599
+mu_segments:
+- from_s: 0.0
+  to_s: 10.75
+  mu_true: 0.85
+  mu_mean: 0.818
+- from_s: 10.9
+  to_s: 37.6
+  mu_true: 0.15
+  mu_mean: 0.145
+applicator_edges:
+- apply: true
+  time_s: 14.1
+  reason: apply
+  late: true
+- apply: false
+  time_s: 38.6
+  reason: friction_invalid
+  late: false
+relay_edges:
+- applicator_on: true
+  time_s: 14.05
+- applicator_on: false
+  time_s: 38.5
+relay_ended_off: true
+alerts:
+- reason: temperature_stale
+  from_s: 10.0
+  to_s: 14.0
+  reports: 5
+- reason: friction_invalid
+  from_s: 39.0
+  to_s: 40.0
+  reports: 2

@@ -1,0 +1,50 @@
+# Key metrics of tests/regression/bags/skid_pad_20mph replayed through the graph; times in data s.
+# Written by `python tests/regression/regenerate.py --only skid_pad_20mph`, not by hand.
+counts:
+  /friction_wheel/samples: 2238
+  /roadwatch/pavement_temperature: 112
+  /friction/estimate: 2238
+  /friction/surface_event: 1
+  /applicator/command: 298
+  /applicator/state: 892
+  /diagnostics (controller_node): 59
+decisions:
+- sequence: 15325
+  time_s: 38.3
+  change_sequence: 15101
+  low_friction: true
+  mu_before: 0.789
+  mu_after: 0.6
+mu_segments:
+- from_s: 0.0
+  to_s: 36.9
+  mu_true: 0.85
+  mu_mean: 0.794
+- from_s: 38.6
+  to_s: 42.5
+  mu_true: 0.4
+  mu_mean: 0.389
+- from_s: 44.2
+  to_s: 55.95
+  mu_true: 0.15
+  mu_mean: 0.145
+applicator_edges:
+- apply: true
+  time_s: 38.6
+  reason: apply
+  late: true
+- apply: false
+  time_s: 57.1
+  reason: friction_invalid
+  late: false
+relay_edges:
+- applicator_on: true
+  time_s: 38.55
+- applicator_on: false
+  time_s: 57.0
+relay_ended_off: true
+alerts:
+- reason: friction_invalid
+  from_s: 57.0
+  to_s: 59.0
+  reports: 3

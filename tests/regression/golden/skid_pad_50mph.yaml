@@ -1,0 +1,50 @@
+# Key metrics of tests/regression/bags/skid_pad_50mph replayed through the graph; times in data s.
+# Written by `python tests/regression/regenerate.py --only skid_pad_50mph`, not by hand.
+counts:
+  /friction_wheel/samples: 895
+  /roadwatch/pavement_temperature: 45
+  /friction/estimate: 895
+  /friction/surface_event: 1
+  /applicator/command: 129
+  /applicator/state: 385
+  /diagnostics (controller_node): 25
+decisions:
+- sequence: 6194
+  time_s: 15.5
+  change_sequence: 6007
+  low_friction: true
+  mu_before: 0.839
+  mu_after: 0.599
+mu_segments:
+- from_s: 0.0
+  to_s: 14.75
+  mu_true: 0.85
+  mu_mean: 0.834
+- from_s: 15.45
+  to_s: 17.0
+  mu_true: 0.4
+  mu_mean: 0.35
+- from_s: 17.65
+  to_s: 22.35
+  mu_true: 0.15
+  mu_mean: 0.159
+applicator_edges:
+- apply: true
+  time_s: 15.7
+  reason: apply
+  late: true
+- apply: false
+  time_s: 23.15
+  reason: friction_invalid
+  late: false
+relay_edges:
+- applicator_on: true
+  time_s: 15.7
+- applicator_on: false
+  time_s: 23.05
+relay_ended_off: true
+alerts:
+- reason: friction_invalid
+  from_s: 23.0
+  to_s: 25.0
+  reports: 3

@@ -1,0 +1,54 @@
+"""Regression bags replayed through the running graph match their golden key metrics.
+
+Each bag of tests/regression/bags/ is played into the friction nodes, the controller and
+the relay on the bag's own clock; what they publish is reduced to key metrics (decision
+transitions, μ per steady segment, applicator and relay edges, alerts, message counts)
+and compared with tests/regression/golden/. After an intended change of behaviour:
+`python tests/regression/regenerate.py` (README, "Regression bags").
+"""
+
+from __future__ import annotations
+
+import pytest
+from regression.replay import (
+    BAGS,
+    MAX_LAG_S,
+    Recording,
+    bag_named,
+    compare,
+    key_metrics,
+    load_golden,
+    replay,
+    replay_note,
+)
+
+from friction_sensing.node_support import section_defaults
+
+
+def differences(recording: Recording, name: str) -> list[str]:
+    """What differs from the golden file; the replay must have kept the graph in step."""
+    assert recording.max_lag_s <= MAX_LAG_S, (
+        f'{replay_note(recording)}: more than {MAX_LAG_S} s, the controller saw stale '
+        'estimates; the comparison would not be about behaviour')
+    return compare(load_golden(name), key_metrics(recording))
+
+
+@pytest.mark.parametrize('bag', BAGS, ids=[bag.name for bag in BAGS])
+def test_the_replay_matches_the_golden_metrics(bag):
+    found = differences(replay(bag.path), bag.name)
+    assert not found, (f'{bag.name} differs from tests/regression/golden/{bag.name}.yaml '
+                       '(- golden, + now); after an intended change run '
+                       '`python tests/regression/regenerate.py --only '
+                       f'{bag.name}`:\n' + '\n'.join(found))
+
+
+def test_a_doubled_detector_threshold_fails_on_the_decision_transitions():
+    bag = bag_named('skid_pad_50mph')
+    threshold = 2.0 * float(section_defaults('change_detector_node')['threshold'])
+    found = differences(replay(bag.path, {'change_detector_node': {'threshold': threshold}}),
+                        bag.name)
+    report = '\n'.join(found)
+    assert any(line.startswith('decisions:') for line in found), report
+    assert not any(line.startswith('mu_segments:') for line in found), \
+        f'the threshold of the detector must not change the estimated mu:\n{report}'
+    print(f'threshold {threshold:g}:\n{report}')
