@@ -1,6 +1,6 @@
 """Replay a regression bag through the running graph and reduce its outputs to key metrics.
 
-    python tests/regression/replay.py NAME [--rate R]
+    python tests/regression/replay.py NAME [--rate R] [--no-lockstep]
 
 `replay` starts the three friction nodes (`reliable:=true`), controller_node and
 relay_node (sim backend), all on the bag's time (`use_sim_time:=true`), waits until the
