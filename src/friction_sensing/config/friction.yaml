@@ -49,6 +49,12 @@ filter_node:
       min_speed_mps: 2.0              # [m/s] below this speed mu is not valid
       window_s: 0.5                   # [s] window for the share of good force samples
       min_coverage: 0.5               # [-] minimum share of good force samples
+    low_speed_smoothing:              # mu averaged over road distance at low speed
+      distance_m: 22.0                # [m] EWMA time constant distance / v below ...
+      below_speed_mps: 6.0            # [m/s] ... this speed (13 mph; targets are 20-50
+                                      #     mph; at 10 mph lane changes saturate the slip
+                                      #     angle: 74 -> 1 false decisions/h, README.md)
+      min_speed_mps: 2.0              # [m/s] speeds below count as this
 
 steering_compensation_node:
   ros__parameters:                    # steering compensation (section 2.2, Figure 2.2)

@@ -6,7 +6,8 @@ a namespace (``/plow/filter_node``). Parameters may be nested mappings or dotted
 (``biased_qmf.window_s``). Sections used:
 
 - ``filter_node``: ``sample_rate_hz``, ``filter_type`` and the sections ``butterworth``,
-  ``hann_mean``, ``biased_qmf``, ``accel_aided``, ``fused``, ``friction``, ``validity``;
+  ``hann_mean``, ``biased_qmf``, ``accel_aided``, ``fused``, ``friction``, ``validity``,
+  ``low_speed_smoothing``;
 - ``steering_compensation_node``: the fields of ``SteeringCompensationConfig``;
 - ``change_detector_node``: the fields of ``ChangeDetectorConfig``.
 
@@ -29,7 +30,7 @@ STEERING_NODE = 'steering_compensation_node'
 DETECTOR_NODE = 'change_detector_node'
 WILDCARDS = ('/**', '**')
 ROS_PARAMETERS = frozenset({'use_sim_time'})
-PIPELINE_SECTIONS = ('friction', 'validity')
+PIPELINE_SECTIONS = ('friction', 'validity', 'low_speed_smoothing')
 
 
 def load_pipeline_config(path: str | Path, ignored: Collection[str] = ()) -> PipelineConfig:

@@ -38,6 +38,7 @@ from friction_sensing.errors import InputDataError
 from friction_sensing.friction import FrictionEstimator
 from friction_sensing.fused import FusedFilter
 from friction_sensing.hann_mean import HannMovingMean
+from friction_sensing.low_speed import LowSpeedSmoother
 from friction_sensing.pipeline_config import FilterConfig, PipelineConfig
 from friction_sensing.quadratic_mean import BiasedQuadraticMeanFilter
 from friction_sensing.sample_quality import LastGoodHold, as_batch, good_samples
@@ -223,6 +224,7 @@ class EstimationStage:
         window = seconds_to_samples('validity.window_s', config.validity.window_s, fs)
         self._coverage = SlidingWindowSum(window, 1, 'rect')
         self._speed_hold = LastGoodHold()
+        self._low_speed = LowSpeedSmoother(config.low_speed_smoothing, fs)
 
     def process(
         self,
@@ -248,7 +250,8 @@ class EstimationStage:
         good_count = self._coverage.process(force_good[None, :].astype(np.float64))[0]
         moving = speed_good & (speed >= validity.min_speed_mps)
         valid = moving & (good_count >= validity.min_coverage * self._coverage.window - 1e-9)
-        return Estimate(filtered, friction.mu, friction.mu_sigma, valid)
+        mu = self._low_speed.process(friction.mu, held_speed, force_good)
+        return Estimate(filtered, mu, friction.mu_sigma, valid)
 
 
 class DetectionStage:

@@ -9,6 +9,7 @@ from friction_sensing.errors import ConfigError
 from friction_sensing.friction import FrictionConfig
 from friction_sensing.fused import FusedConfig
 from friction_sensing.hann_mean import HannMeanConfig
+from friction_sensing.low_speed import LowSpeedSmoothingConfig
 from friction_sensing.quadratic_mean import BiasedQmfConfig
 from friction_sensing.steering_compensation import SteeringCompensationConfig
 from friction_sensing.validation import (
@@ -76,6 +77,9 @@ class PipelineConfig:
     filter: FilterConfig = field(default_factory=FilterConfig)
     friction: FrictionConfig = field(default_factory=FrictionConfig)
     validity: ValidityConfig = field(default_factory=ValidityConfig)
+    low_speed_smoothing: LowSpeedSmoothingConfig = field(
+        default_factory=LowSpeedSmoothingConfig
+    )
     detector: ChangeDetectorConfig = field(default_factory=ChangeDetectorConfig)
 
     def __post_init__(self) -> None:
