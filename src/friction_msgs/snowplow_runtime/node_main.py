@@ -1,0 +1,52 @@
+"""The nodes' main(): spin until Ctrl-C or SIGTERM; a bad setting is one clear fatal line."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TypeVar
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+N = TypeVar('N', bound=Node)
+
+CONFIG_EXIT_CODE = 1
+"""Exit code of a node that stops on a bad parameter, file or absent device."""
+
+
+def run_node(
+    make_node: Callable[[], N],
+    name: str,
+    errors: tuple[type[Exception], ...],
+    args: list[str] | None = None,
+    *,
+    signal_handlers: SignalHandlerOptions = SignalHandlerOptions.ALL,
+    spin: Callable[[N], object] = rclpy.spin,
+    cleanup: Callable[[N], None] = lambda node: None,
+) -> None:
+    """Initialise rclpy, create the node with `make_node` and `spin` it until Ctrl-C or
+    shutdown.
+
+    An exception of `errors` (a bad setting, an absent device) is logged as one fatal
+    line under `name` and exits with CONFIG_EXIT_CODE, without a traceback. `cleanup`
+    runs on the node before it is destroyed, however the spin ended. A node that must act
+    on SIGINT/SIGTERM before the context goes down installs its own handlers and passes
+    ``signal_handlers=SignalHandlerOptions.NO``.
+    """
+    rclpy.init(args=args, signal_handler_options=signal_handlers)
+    node = None
+    try:
+        node = make_node()
+        spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except errors as error:
+        rclpy.logging.get_logger(name).fatal(str(error))
+        raise SystemExit(CONFIG_EXIT_CODE) from None
+    finally:
+        if node is not None:
+            cleanup(node)
+            node.destroy_node()
+        rclpy.try_shutdown()

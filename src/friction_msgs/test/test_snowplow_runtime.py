@@ -1,0 +1,93 @@
+"""snowplow_runtime: the nodes' shared main() and /diagnostics reporter."""
+
+from __future__ import annotations
+
+from diagnostic_msgs.msg import DiagnosticArray
+import pytest
+import rclpy
+from rclpy.node import Node
+
+from snowplow_runtime.diagnostics import DIAGNOSTICS_TOPIC, WARN, DiagnosticsReporter
+from snowplow_runtime.node_main import CONFIG_EXIT_CODE, run_node
+
+
+class SettingError(Exception):
+    pass
+
+
+class Recorder:
+    def __init__(self) -> None:
+        self.calls: list[str] = []
+
+    def node(self) -> Node:
+        node = Node('runtime_test_node')
+        original = node.destroy_node
+
+        def destroy() -> None:
+            self.calls.append('destroy')
+            original()
+
+        node.destroy_node = destroy
+        return node
+
+    def cleanup(self, node: Node) -> None:
+        self.calls.append('cleanup')
+
+
+def interrupted(node: Node) -> None:
+    raise KeyboardInterrupt
+
+
+def test_ctrl_c_cleans_up_then_destroys_and_shuts_down():
+    recorder = Recorder()
+    run_node(recorder.node, 'runtime_test_node', (SettingError,), [],
+             spin=interrupted, cleanup=recorder.cleanup)
+    assert recorder.calls == ['cleanup', 'destroy']
+    assert not rclpy.ok()
+
+
+def test_a_bad_setting_is_one_fatal_line_and_an_exit_code(capfd: pytest.CaptureFixture):
+    def bad_setting() -> Node:
+        raise SettingError('window_s must be > 0, got -1.0')
+
+    with pytest.raises(SystemExit) as exit_info:
+        run_node(bad_setting, 'runtime_test_node', (SettingError,), [])
+    assert exit_info.value.code == CONFIG_EXIT_CODE != 0
+    err = capfd.readouterr().err
+    assert 'window_s must be > 0, got -1.0' in err and 'Traceback' not in err
+    assert not rclpy.ok()
+
+
+def test_other_errors_are_not_swallowed():
+    def broken(node: Node) -> None:
+        raise RuntimeError('a bug')
+
+    recorder = Recorder()
+    with pytest.raises(RuntimeError, match='a bug'):
+        run_node(recorder.node, 'runtime_test_node', (SettingError,), [], spin=broken)
+    assert recorder.calls == ['destroy']
+    assert not rclpy.ok()
+
+
+def test_reporter_publishes_a_named_stamped_status():
+    rclpy.init()
+    try:
+        node = Node('reporting_node')
+        received: list[DiagnosticArray] = []
+        node.create_subscription(DiagnosticArray, DIAGNOSTICS_TOPIC, received.append, 10)
+        reporter = DiagnosticsReporter(node, 'friction wheel DAQ')
+        status = reporter.publish(WARN, 'dropped samples', 'sim', {'dropped': 3, 'rate': 400.0})
+        for _ in range(50):
+            rclpy.spin_once(node, timeout_sec=0.1)
+            if received:
+                break
+        assert len(received) == 1
+        got = received[0].status[0]
+        assert got.name == 'reporting_node: friction wheel DAQ' == status.name
+        assert got.level == WARN and got.message == 'dropped samples' and got.hardware_id == 'sim'
+        assert [(kv.key, kv.value) for kv in got.values] == [('dropped', '3'), ('rate', '400.0')]
+        assert received[0].header.stamp.sec > 0
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+
