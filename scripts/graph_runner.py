@@ -13,12 +13,11 @@ after the relay switched.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 import itertools
 import math
 from pathlib import Path
-import subprocess
 import time
 from types import TracebackType
 from typing import Any
@@ -43,10 +42,10 @@ from friction_msgs.msg import (
     SurfaceChangeEvent,
     WheelSamples,
 )
-from roadwatch_driver.simulator import RoadWatchSimulator
+from roadwatch_driver.simulator import DEFAULT_RATE_HZ, RoadWatchSimulator
 from roadwatch_driver.temperature_units import fahrenheit_to_celsius
 
-from node_processes import interrupt, start, wait_until
+from node_processes import NodeProcess, finish, interrupt, start, wait_until
 from snowplow_graph import GRAPH
 from topic_probe import TopicProbe
 
@@ -147,7 +146,8 @@ class GraphRun:
     exits: dict[str, tuple[int, str]]
 
 
-def _latest_status(arrays: Sequence[DiagnosticArray], prefix: str) -> DiagnosticStatus | None:
+def latest_status(arrays: Sequence[DiagnosticArray], prefix: str) -> DiagnosticStatus | None:
+    """The newest status in `arrays` whose name starts with `prefix` (None: none yet)."""
     for array in reversed(arrays):
         for status in array.status:
             if status.name.startswith(prefix):
@@ -166,17 +166,26 @@ class SimulatedDrive:
     `start_daq` waits for the graph to match and starts daq_node on the scenario; leaving
     stops every node (SIGINT, SIGKILL after a timeout) and keeps the recording and the
     nodes' exit codes and output in `run`. Waits end early once `stop_requested()`.
+    `parameters` adds `name:=value` settings per node; `restart` starts a node again;
+    the simulated sensor sends `roadwatch_rate_hz` frames a second.
     """
 
     def __init__(self, scenario: Path, pavement_f: float, workdir: Path, *,
-                 stop_requested: Callable[[], bool] = lambda: False) -> None:
+                 stop_requested: Callable[[], bool] = lambda: False,
+                 parameters: Mapping[str, Sequence[str]] | None = None,
+                 roadwatch_rate_hz: float = DEFAULT_RATE_HZ) -> None:
         self.scenario = scenario
         self.stop_requested = stop_requested
         self.run: GraphRun | None = None
         self._link = str(workdir / 'roadwatch')
-        self._procs: dict[str, subprocess.Popen] = {}
+        self._parameters = {
+            'roadwatch_node': [f'port:={self._link}'], DAQ[1]: [f'sim.scenario:={scenario}']}
+        for name, settings in (parameters or {}).items():
+            self._parameters[name] = [*self._parameters.get(name, []), *settings]
+        self._procs: dict[str, NodeProcess] = {}
         self._simulator = RoadWatchSimulator(
-            pavement_temperature_c=fahrenheit_to_celsius(pavement_f), link_path=self._link)
+            pavement_temperature_c=fahrenheit_to_celsius(pavement_f), rate_hz=roadwatch_rate_hz,
+            link_path=self._link)
         self._probe: TopicProbe | None = None
 
     def __enter__(self) -> SimulatedDrive:
@@ -186,9 +195,7 @@ class SimulatedDrive:
             for topic, (msg_type, qos) in RECORDED.items():
                 self._probe.record(topic, msg_type, qos)
             for package, name in NODES:
-                args = ['--ros-args', '-p', f'port:={self._link}'] \
-                    if name == 'roadwatch_node' else []
-                self._procs[name] = start(package, name, *args)
+                self._procs[name] = self._start(package, name)
         except BaseException:
             self.__exit__(None, None, None)
             raise
@@ -206,7 +213,7 @@ class SimulatedDrive:
             exits = {name: interrupt(self._procs[name]) for name in order if name in self._procs}
             if self._probe is not None:
                 recorded = {topic: self._probe.messages(topic) for topic in RECORDED}
-                status = _latest_status(recorded[DIAGNOSTICS], 'controller_node')
+                status = latest_status(recorded[DIAGNOSTICS], 'controller_node')
                 self.run = GraphRun(
                     samples=recorded[SAMPLES], estimates=recorded[ESTIMATE],
                     states=recorded[STATE], commands=recorded[COMMAND], events=recorded[EVENT],
@@ -222,6 +229,32 @@ class SimulatedDrive:
                 self._probe.close()
             self._simulator.stop()
 
+    def _start(self, package: str, name: str, settings: Sequence[str] | None = None
+               ) -> NodeProcess:
+        settings = self._parameters.get(name, []) if settings is None else settings
+        args = ['--ros-args', *itertools.chain.from_iterable(('-p', s) for s in settings)]
+        return start(package, name, *(args if settings else []))
+
+    @property
+    def simulator(self) -> RoadWatchSimulator:
+        """The simulated RoadWatch sensor the driver reads."""
+        return self._simulator
+
+    def process(self, name: str) -> NodeProcess:
+        """The running (or last) process of node `name`."""
+        return self._procs[name]
+
+    def restart(self, name: str, *settings: str) -> NodeProcess:
+        """Start node `name` again once its process has ended, with `settings` instead of
+        its own when given; returns the new process."""
+        old = self._procs[name]
+        if old.poll() is None:
+            raise RuntimeError(f'{name} is still running')
+        finish(old)
+        package = next(package for package, node in GRAPH if node == name)
+        self._procs[name] = self._start(package, name, settings or None)
+        return self._procs[name]
+
     def _all_joined(self) -> bool:
         joined = self.joined()
         return all(name in joined or proc.poll() is not None
@@ -234,6 +267,10 @@ class SimulatedDrive:
     def messages(self, topic: str) -> list[Any]:
         """Everything recorded on `topic` so far (one of RECORDED)."""
         return self._probe.messages(topic)
+
+    def timed_messages(self, topic: str) -> list[tuple[float, Any]]:
+        """(arrival time, message) of everything recorded on `topic` so far."""
+        return self._probe.timed_messages(topic)
 
     def wait(self, ready: Callable[[], bool], timeout_s: float) -> bool:
         """Poll `ready` until it holds (True), or `timeout_s` passed or a stop was requested
@@ -261,7 +298,7 @@ class SimulatedDrive:
         self.wait(self.stop_requested, SETTLE_S)
         if self.stop_requested():
             return False
-        self._procs[DAQ[1]] = start(*DAQ, '--ros-args', '-p', f'sim.scenario:={self.scenario}')
+        self._procs[DAQ[1]] = self._start(*DAQ)
         return True
 
     @property
@@ -271,7 +308,7 @@ class SimulatedDrive:
 
     def daq_ended(self) -> bool:
         """Whether daq_node has reported that its scenario is over."""
-        status = _latest_status(self.messages(DIAGNOSTICS), DAQ[1])
+        status = latest_status(self.messages(DIAGNOSTICS), DAQ[1])
         return status is not None and status.message == DAQ_ENDED
 
     def _matched(self) -> bool:

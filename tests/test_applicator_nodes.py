@@ -18,7 +18,7 @@ from friction_msgs.msg import (
     WheelSamples,
 )
 
-from node_processes import interrupt, start
+from node_processes import finish, interrupt, start
 from topic_probe import TopicProbe
 
 WATCHDOG_S = 1.0
@@ -80,11 +80,11 @@ def test_relay_ends_off_on_signal(probe, stop_signal):
             return (s := latest_state(probe)) is not None and s.applicator_on
         assert probe.wait_for(commanded_on, 5)
         proc.send_signal(stop_signal)
-        out, _ = proc.communicate(timeout=15)
+        code, out = finish(proc)
     finally:
         if proc.poll() is None:
             interrupt(proc)
-    assert proc.returncode == 0, out
+    assert code == 0, out
     assert probe.wait_for(lambda: not latest_state(probe).applicator_on, 2), out
     assert latest_state(probe).relay_output
 
@@ -94,8 +94,8 @@ def test_relay_ends_off_on_signal(probe, stop_signal):
 ])
 def test_relay_reports_an_absent_backend_clearly(backend, expected):
     proc = relay('-p', f'backend:={backend}')
-    out, _ = proc.communicate(timeout=30)
-    assert proc.returncode == 1, out
+    code, out = finish(proc, timeout=30)
+    assert code == 1, out
     assert expected in out and 'Traceback' not in out, out
 
 
@@ -145,6 +145,6 @@ def test_killing_the_controller_turns_the_relay_off_within_the_watchdog(probe):
         assert latest_state(probe).fault.startswith('watchdog')
     finally:
         controller.kill()
-        controller.communicate()
+        finish(controller)
         code, output = interrupt(relay_proc)
     assert code == 0, output

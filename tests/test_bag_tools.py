@@ -34,7 +34,7 @@ from daq_driver.scenario_export import main as simulate
 from friction_msgs.msg import ApplicatorState, FrictionEstimate, WheelSamples
 
 from msg_samples import as_plain
-from node_processes import interrupt, start
+from node_processes import finish, interrupt, start
 from topic_probe import TopicProbe
 
 RELIABLE_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
@@ -59,10 +59,10 @@ def play(bag: Path, *params: str) -> tuple[int, str]:
     """Run `play` on `bag` to its end; its exit code and output."""
     proc = start('daq_driver', 'play', *ros_args(f'bag:={bag}', *params))
     try:
-        out, _ = proc.communicate(timeout=60)
+        proc.wait(timeout=60)
     except subprocess.TimeoutExpired:
         return interrupt(proc)
-    return proc.returncode, out
+    return finish(proc)
 
 
 def recording(probe: TopicProbe, topic: str) -> bool:
@@ -217,6 +217,6 @@ def test_bad_settings_fail_clearly(simulated_bag):
     ]
     procs = [start('daq_driver', tool, *ros_args(*params)) for tool, params, _ in cases]
     for proc, (tool, params, message) in zip(procs, cases, strict=True):
-        out, _ = proc.communicate(timeout=30)
-        assert proc.returncode == 1, (tool, params, out)
+        code, out = finish(proc, timeout=30)
+        assert code == 1, (tool, params, out)
         assert message in out and 'Traceback' not in out, (tool, params, out)

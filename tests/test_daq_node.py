@@ -14,7 +14,7 @@ from std_srvs.srv import Trigger
 from daq_driver.bag_io import read_wheel_samples
 from friction_msgs.msg import WheelSamples
 
-from node_processes import executable, interrupt, start
+from node_processes import executable, finish, interrupt, start
 from topic_probe import TopicProbe
 
 RELIABLE_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
@@ -167,6 +167,6 @@ def test_zero_offset_service_removes_the_sensor_offsets(tmp_path):
 ])
 def test_bad_source_settings_fail_clearly(params, message):
     proc = daq(*params)
-    out, _ = proc.communicate(timeout=30)
-    assert proc.returncode == 1, out
+    code, out = finish(proc, timeout=30)
+    assert code == 1, out
     assert message in out and 'Traceback' not in out, out

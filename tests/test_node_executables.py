@@ -3,7 +3,7 @@
 import pytest
 import rclpy
 
-from node_processes import INSTALL, executable, interrupt, start, wait_until
+from node_processes import INSTALL, executable, finish, interrupt, start, wait_until
 from workspace import readme_executables
 
 NODES = readme_executables('Nodes')
@@ -28,7 +28,7 @@ def test_node_starts_and_stops_on_sigint(package, name, ros_context):
     proc = start(package, name)
     try:
         def running():
-            assert proc.poll() is None, proc.communicate()[0]
+            assert proc.poll() is None, finish(proc)[1]
             return name in probe.get_node_names()
         assert wait_until(running, timeout=30), f'{name} never joined the ROS graph'
     finally:

@@ -10,7 +10,7 @@ from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter
 
-from node_processes import interrupt, start, wait_until
+from node_processes import finish, interrupt, start, wait_until
 from topic_probe import TopicProbe
 
 START_UP_CASES = [
@@ -29,8 +29,8 @@ START_UP_CASES = [
                          ids=[f'{c[1]}-{c[2].split(":=")[0]}' for c in START_UP_CASES])
 def test_a_bad_parameter_stops_the_node_with_a_clear_message(package, node, param, expected):
     proc = start(package, node, '--ros-args', '-p', param)
-    out, _ = proc.communicate(timeout=60)
-    assert proc.returncode != 0, out
+    code, out = finish(proc, timeout=60)
+    assert code != 0, out
     assert expected in out, out
     assert 'Traceback' not in out, out
 

@@ -14,11 +14,12 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>friction_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <!-- reference filters in the tests; bench/ also uses it (and daq_driver's simulator) -->
+  <test_depend>python3-scipy</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -52,7 +52,7 @@ from friction_msgs.msg import (
     WheelSamples,
 )
 
-from node_processes import interrupt, start, wait_until
+from node_processes import finish, interrupt, start, wait_until
 from topic_probe import TopicProbe
 
 HERE = Path(__file__).resolve().parent
@@ -74,7 +74,7 @@ INPUTS = (SAMPLES, PAVEMENT)
 FRICTION_NODES = ('steering_compensation_node', 'filter_node', 'change_detector_node')
 GRAPH = (*(('friction_sensing', name) for name in FRICTION_NODES),
          ('applicator_control', 'controller_node'), ('applicator_control', 'relay_node'))
-CONTROLLER_STATUS = 'controller_node:'
+CONTROLLER_STATUS = 'controller_node: applicator control law'
 
 KEEP_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
@@ -174,7 +174,9 @@ def bag_summary(path: Path) -> tuple[dict[str, int], int]:
         reader.close()
 
 
-def _node_args(name: str, overrides: Mapping[str, Mapping[str, object]]) -> list[str]:
+def node_args(name: str, overrides: Mapping[str, Mapping[str, object]]) -> list[str]:
+    """The ROS arguments of a graph node on the bag's time: lossless friction nodes, a
+    relay watchdog that tolerates a paused replay, then `overrides[name]`."""
     args = ['--ros-args', '-p', 'use_sim_time:=true']
     if name in FRICTION_NODES:
         args += ['-p', 'reliable:=true']
@@ -186,7 +188,7 @@ def _node_args(name: str, overrides: Mapping[str, Mapping[str, object]]) -> list
 
 
 @contextmanager
-def _environment(**values: str) -> Iterator[None]:
+def environment(**values: str) -> Iterator[None]:
     """os.environ with `values` set, for the processes started meanwhile."""
     saved = {name: os.environ.get(name) for name in values}
     os.environ.update(values)
@@ -200,9 +202,12 @@ def _environment(**values: str) -> Iterator[None]:
                 os.environ[name] = value
 
 
-def _graph_matched(probe: TopicProbe) -> bool:
+def graph_matched(probe: TopicProbe,
+                  matched: Mapping[str, tuple[int, int]] = MATCHED) -> bool:
+    """Whether every topic of `matched` has its publishers and subscribers besides the
+    probe's, and the probe has the relay's state."""
     graph = probe.node
-    for topic, (publishers, subscribers) in MATCHED.items():
+    for topic, (publishers, subscribers) in matched.items():
         ours = sum(1 for s in graph.subscriptions if s.topic_name == topic)
         if graph.count_publishers(topic) < publishers \
                 or graph.count_subscribers(topic) < subscribers + ours:
@@ -210,8 +215,8 @@ def _graph_matched(probe: TopicProbe) -> bool:
     return bool(probe.messages(STATE))  # the relay's latched start-up state
 
 
-def _wait(procs: Mapping[str, subprocess.Popen], ready: Callable[[], bool], timeout_s: float,
-          what: str) -> None:
+def wait_for(procs: Mapping[str, subprocess.Popen], ready: Callable[[], bool],
+             timeout_s: float, what: str) -> None:
     """Wait for `ready`; fail at once, with its output, if a node exits."""
     def dead() -> dict[str, subprocess.Popen]:
         return {n: p for n, p in procs.items() if p.poll() is not None and n != 'play'}
@@ -219,7 +224,7 @@ def _wait(procs: Mapping[str, subprocess.Popen], ready: Callable[[], bool], time
     if not wait_until(lambda: ready() or bool(dead()), timeout_s):
         raise RuntimeError(f'timed out after {timeout_s:g} s waiting for {what}')
     if dead():
-        outputs = '\n'.join(f'--- {n} exited with {p.returncode}:\n{p.communicate()[0]}'
+        outputs = '\n'.join(f'--- {n} exited with {p.returncode}:\n{finish(p)[1]}'
                             for n, p in dead().items())
         raise RuntimeError(f'node(s) exited while waiting for {what}:\n{outputs}')
 
@@ -302,6 +307,22 @@ class ClockRunner:
         self._thread.join()
 
 
+def stop_graph(procs: dict[str, subprocess.Popen], source: str,
+               clock: ClockRunner) -> dict[str, tuple[int, str]]:
+    """Stop every process of `procs` with SIGINT and empty it: `source` (what publishes
+    the data) first, then relay_node while `clock` runs on, then the others on a still
+    clock; `clock` is closed. Returns each one's exit code and output."""
+    exits = {name: interrupt(procs.pop(name)) for name in (source,) if name in procs}
+    # relay_node sees Ctrl-C only while its clock advances; the others stop more
+    # cleanly on a still clock (rclpy can fail taking a message during shutdown)
+    clock.run_free()
+    if 'relay_node' in procs:
+        exits['relay_node'] = interrupt(procs.pop('relay_node'))
+    clock.close()
+    exits.update({name: interrupt(procs.pop(name)) for name in list(procs)})
+    return exits
+
+
 def replay(bag: Path, overrides: Mapping[str, Mapping[str, object]] | None = None, *,
            rate_factor: float = RATE_FACTOR, lockstep: bool = True,
            count_streams: bool = False, timeout_s: float = 900.0) -> Recording:
@@ -319,46 +340,39 @@ def replay(bag: Path, overrides: Mapping[str, Mapping[str, object]] | None = Non
         arrivals = Arrivals(probe)
         profile = {'FASTRTPS_DEFAULT_PROFILES_FILE': str(LOCKSTEP_PROFILE)} if lockstep else {}
         try:
-            with _environment(**profile):
+            with environment(**profile):
                 for package, name in GRAPH:
-                    procs[name] = start(package, name, *_node_args(name, overrides))
-            _wait(procs, lambda: _graph_matched(probe), 60.0, 'the graph to match')
+                    procs[name] = start(package, name, *node_args(name, overrides))
+            wait_for(procs, lambda: graph_matched(probe), 60.0, 'the graph to match')
             time.sleep(SETTLE_S)
             subscribers = MATCHED[SAMPLES][1] + (1 if SAMPLES in recorded else 0)
-            with _environment(**profile):
+            with environment(**profile):
                 procs['play'] = start(
                     'daq_driver', 'play', '--ros-args', '-p', f'bag:={bag}',
                     '-p', f'rate_factor:={rate_factor}', '-p', 'publish_clock:=true',
                     '-p', 'reliable:=true', '-p', f'topics:=[{",".join(INPUTS)}]',
                     '-p', f'wait_for_subscribers:={subscribers}')
-            _wait(procs, lambda: arrivals.newest_clock_ns >= end_ns
-                  or procs['play'].poll() is not None, timeout_s, 'the end of the bag')
+            wait_for(procs, lambda: arrivals.newest_clock_ns >= end_ns
+                     or procs['play'].poll() is not None, timeout_s, 'the end of the bag')
 
             def estimated() -> bool:
                 return len(probe.messages(ESTIMATE)) >= published[SAMPLES]
             clock = ClockRunner(probe, end_ns, ready=estimated)
-            _wait(procs, lambda: procs['play'].poll() is not None, 60.0, 'the player to exit')
+            wait_for(procs, lambda: procs['play'].poll() is not None, 60.0, 'the player to exit')
             code, out = interrupt(procs.pop('play'))
             if code != 0:
                 got = ', '.join(f'{t} {len(probe.messages(t))}' for t in recorded)
                 raise RuntimeError(f'play exited with {code}; received so far: {got}\n{out}')
-            _wait(procs, estimated, timeout_s,
-                  f'the estimates of all {published[SAMPLES]} sample batches')
-            _wait(procs, lambda: clock.now_ns >= end_ns + TAIL_S * 1e9, 60.0, 'the tail')
+            wait_for(procs, estimated, timeout_s,
+                     f'the estimates of all {published[SAMPLES]} sample batches')
+            wait_for(procs, lambda: clock.now_ns >= end_ns + TAIL_S * 1e9, 60.0, 'the tail')
             time.sleep(0.2)  # the last command and state follow the last tick
             messages = {topic: probe.messages(topic) for topic in recorded}
             lag_s = arrivals.lag_s(messages[ESTIMATE])
             wall_s = arrivals.wall_s(end_ns)
         finally:
-            exits = {name: interrupt(procs.pop(name)) for name in ('play',) if name in procs}
-            # relay_node sees Ctrl-C only while its clock advances; the others stop more
-            # cleanly on a still clock (rclpy can fail taking a message during shutdown)
-            clock = clock or ClockRunner(probe, max(arrivals.newest_clock_ns, 0))
-            clock.run_free()
-            if 'relay_node' in procs:
-                exits['relay_node'] = interrupt(procs.pop('relay_node'))
-            clock.close()
-            exits.update({name: interrupt(proc) for name, proc in procs.items()})
+            exits = stop_graph(procs, 'play', clock or ClockRunner(
+                probe, max(arrivals.newest_clock_ns, 0)))
     failed = {name: out for name, (code, out) in exits.items() if code != 0}
     if failed:
         raise RuntimeError(f'node(s) did not stop cleanly: {failed}')
@@ -461,7 +475,7 @@ def relay_edges(states: Sequence[ApplicatorState]) -> list[dict]:
 
 def controller_reports(arrays: Sequence[DiagnosticArray]
                        ) -> list[tuple[float, DiagnosticStatus]]:
-    """(data time, status) of every report of controller_node."""
+    """(data time, status) of every report of controller_node's control law."""
     return [(_seconds(a.header.stamp), s) for a in arrays for s in a.status
             if s.name.startswith(CONTROLLER_STATUS)]
 

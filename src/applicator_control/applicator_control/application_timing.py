@@ -171,6 +171,7 @@ class ApplicationScheduler:
         self._spot_on_m = 0.0
         self._provisional_missed_m = 0.0
         self._last_road_m = -math.inf
+        self._last_crossed = -math.inf
         self._missed_m = 0.0
         self._overrun_m = 0.0
 
@@ -209,10 +210,13 @@ class ApplicationScheduler:
         crossed = decision_time if wheel_time is None else wheel_time
         if crossed > decision_time:
             raise InvalidInputError('the wheel cannot cross a change after it was decided')
-        cfg = self._config
-        road = self._odometer.distance_at(crossed)
-        if road < self._last_road_m:
+        if crossed < self._last_crossed:
             raise InvalidInputError('edges must arrive in road order')
+        cfg = self._config
+        # A crossing at or after the previous one is not behind it on the road, even when
+        # the odometer now reads less there: the previous reading was extrapolated at the
+        # speed of the time, or differs from this one by rounding.
+        road = max(self._odometer.distance_at(crossed), self._last_road_m)
         earliest = self._odometer.distance_at(decision_time + cfg.response_s) - (
             cfg.wheel_to_spreader_m
         )
@@ -232,6 +236,7 @@ class ApplicationScheduler:
         self._account(edge)
         self._spot_open = low_friction
         self._last_road_m = road
+        self._last_crossed = crossed
         return edge
 
     def poll(self, t: float) -> list[CommandEdge]:

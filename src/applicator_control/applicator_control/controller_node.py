@@ -7,22 +7,25 @@ takes effect when the spreader, `wheel_to_spreader_m` behind the wheel, reaches 
 spot (Table 1.1), using the wheel's estimate of when it crossed the change. The current
 command is repeated every `heartbeat_period_s`, so the relay's watchdog only trips when
 this node stops. A missing or stale temperature or friction estimate means no automatic
-application, and an alert on `/diagnostics`.
+application, and an alert on `/diagnostics`. The clock going back (a replay restarted,
+`/clock` jumping) stops the applicator and restarts the law and the schedule on the new
+time line; a jump either way is a warning on `/diagnostics` for a few seconds. A second
+status reports the relay's feedback (`applicator/state`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
+import time
 
 from builtin_interfaces.msg import Time as TimeMsg
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticStatus
 from rcl_interfaces.msg import (
     FloatingPointRange,
     ParameterDescriptor,
     SetParametersResult,
 )
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
@@ -38,15 +41,18 @@ from applicator_control.control_law import (
     SpotTreatmentControlLaw,
 )
 from applicator_control.errors import ApplicatorControlError, InvalidInputError
-from applicator_control.qos import COMMAND_QOS, ESTIMATE_QOS, EVENT_QOS
+from applicator_control.qos import COMMAND_QOS, ESTIMATE_QOS, EVENT_QOS, STATE_QOS
 from applicator_control.rate_table import RateEntry
 from applicator_control.units import fahrenheit_to_celsius
 from friction_msgs.msg import (
     ApplicationCommand,
+    ApplicatorState,
     FrictionEstimate,
     SurfaceChangeEvent,
     WheelSamples,
 )
+from snowplow_runtime.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
+from snowplow_runtime.node_main import run_node
 
 LAW_PARAMETERS = {
     # name: (default, description, range or None)
@@ -60,6 +66,13 @@ LAW_PARAMETERS = {
     'max_temperature_age_s': (5.0, 's; an older pavement temperature is stale', (0.1, 600.0)),
 }
 """Control-law parameters; they may be changed at runtime (validated as a whole)."""
+
+RELAY_SILENT_S = 1.0
+"""s (wall) without an ApplicatorState before the relay feedback is an error."""
+CLOCK_GAP_S = 1.0
+"""s; a larger step of the clock between two control periods is reported."""
+CLOCK_JUMP_REPORTED_S = 3.0
+"""s (wall) for which the law's status warns of a clock jump."""
 
 
 @dataclass
@@ -121,10 +134,15 @@ class ControllerNode(Node):
         self._reason = 'start-up: off'
         self._late_edges = 0
         self._rejected_speeds = 0
+        self._last_now = -math.inf
+        self._clock_jumps = 0
+        self._clock_jump: tuple[float, str] | None = None  # (wall time, what happened)
+        self._relay_state: ApplicatorState | None = None
+        self._relay_seen = time.monotonic()  # wall time of the newest state (or start-up)
 
         self._command_pub = self.create_publisher(
             ApplicationCommand, 'applicator/command', COMMAND_QOS)
-        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._diagnostics = DiagnosticsPublisher(self)
         self.create_subscription(FrictionEstimate, 'friction/estimate', self._on_estimate,
                                  ESTIMATE_QOS)
         self.create_subscription(SurfaceChangeEvent, 'friction/surface_event',
@@ -133,6 +151,8 @@ class ControllerNode(Node):
                                  self._on_temperature, qos_profile_sensor_data)
         self.create_subscription(WheelSamples, 'friction_wheel/samples', self._on_samples,
                                  qos_profile_sensor_data)
+        self.create_subscription(ApplicatorState, 'applicator/state', self._on_relay_state,
+                                 STATE_QOS)
         self.create_timer(self.get_parameter('control_period_s').value, self._control)
         self.create_timer(self.get_parameter('heartbeat_period_s').value, self._heartbeat)
         self.create_timer(1.0, self._report)
@@ -186,6 +206,10 @@ class ControllerNode(Node):
             self.get_logger().warning(f'speed sample skipped: {error}',
                                       throttle_duration_sec=5.0)
 
+    def _on_relay_state(self, msg: ApplicatorState) -> None:
+        self._relay_state = msg
+        self._relay_seen = time.monotonic()
+
     # --- control ----------------------------------------------------------------------
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -210,9 +234,17 @@ class ControllerNode(Node):
 
     def _control(self) -> None:
         now = self._now()
+        if now < self._last_now:
+            self._restart_time_line(self._last_now - now, now)
+        elif now - self._last_now > CLOCK_GAP_S and self._last_now > 0.0:  # 0: no /clock yet
+            what = (f'clock went forward {now - self._last_now:.3f} s (a /clock jump, or '
+                    'this node was not running)')
+            self.get_logger().warning(what)
+            self._clock_jump = (time.monotonic(), what)
+        self._last_now = now
         try:
             decision = self._law.step(self._inputs(now))
-        except InvalidInputError as error:  # e.g. the clock jumped back: stay as we are
+        except InvalidInputError as error:  # e.g. a NaN time: stay as we are
             self.get_logger().warning(f'control step skipped: {error}',
                                       throttle_duration_sec=5.0)
             return
@@ -261,6 +293,21 @@ class ControllerNode(Node):
         self._reason = self._edge_reason(False, decision)
         self._publish(False, now, late=True, lost_length=0.0)
 
+    def _restart_time_line(self, back_s: float, now: float) -> None:
+        """The clock went back: what was received and scheduled belongs to the old time
+        line, so stop the applicator and start the law and the schedule afresh."""
+        what = f'clock went back {back_s:.3f} s: applicator stopped, control restarted'
+        self.get_logger().warning(what)
+        self._clock_jumps += 1
+        self._clock_jump = (time.monotonic(), what)
+        self._law.reset()
+        self._scheduler = ApplicationScheduler(self._scheduler.config)
+        self._estimate = self._temperature = None  # stamped on the old time line
+        self._wheel_on = self._command_on = False
+        self._last_edge_time = float('-inf')
+        self._reason = f'stop: {what}'
+        self._publish(False, now, late=True, lost_length=0.0)
+
     @staticmethod
     def _edge_reason(on: bool, decision: ControlDecision) -> str:
         if on:
@@ -285,45 +332,53 @@ class ControllerNode(Node):
         decision = self._decision
         if decision is None:
             return
+        jump = self._clock_jump
+        jumped = jump[1] if jump is not None \
+            and time.monotonic() - jump[0] <= CLOCK_JUMP_REPORTED_S else ''
         if decision.alert:
-            level = DiagnosticStatus.ERROR
-            message = f'no automatic application: {decision.detail}'
+            level = ERROR
+            message = '; '.join(filter(None, (
+                f'no automatic application: {decision.detail}', jumped)))
+        elif jumped:
+            level, message = WARN, jumped
         elif decision.rate_unavailable:
-            level, message = DiagnosticStatus.WARN, decision.rate_unavailable
+            level, message = WARN, decision.rate_unavailable
         else:
-            level, message = DiagnosticStatus.OK, decision.detail
+            level, message = OK, decision.detail
         values = {
             'decision': decision.reason.value, 'apply_at_wheel': self._wheel_on,
             'command_on': self._command_on, 'cold': decision.cold,
             'low_friction': decision.low_friction, 'pending_edges': self._scheduler.pending,
             'late_edges': self._late_edges, 'rejected_speed_samples': self._rejected_speeds,
+            'clock_jumps_back': self._clock_jumps,
             'missed_length_m': f'{self._scheduler.cumulative_missed_m:.2f}',
             'overrun_length_m': f'{self._scheduler.cumulative_overrun_m:.2f}',
         }
-        status = DiagnosticStatus(
-            level=level, name=f'{self.get_name()}: applicator control law', message=message,
-            hardware_id='applicator',
-            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self._diag_pub.publish(array)
+        self._diagnostics.publish(
+            self._diagnostics.status('applicator control law', level, message, 'applicator',
+                                     values),
+            self._relay_feedback())
+
+    def _relay_feedback(self) -> DiagnosticStatus:
+        """Whether the relay reports, and its fault: the node that drives the output."""
+        state, silence = self._relay_state, time.monotonic() - self._relay_seen
+        if silence > RELAY_SILENT_S:
+            level = ERROR
+            message = f'no state from the relay for {silence:.1f} s'
+        elif state is None:
+            level, message = WARN, 'waiting for the relay state'
+        elif state.fault:
+            level, message = WARN, f'relay fault: {state.fault}'
+        else:
+            level, message = OK, \
+                'relay spreading' if state.applicator_on else 'relay off'
+        values = {'relay_state_age_s': f'{silence:.3f}',
+                  'relay_on': state is not None and state.applicator_on}
+        return self._diagnostics.status('relay feedback', level, message, 'applicator', values)
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = ControllerNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ApplicatorControlError as error:  # a bad setting: say which, no traceback
-        rclpy.logging.get_logger('controller_node').fatal(str(error))
-        raise SystemExit(2) from None
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(ControllerNode, 'controller_node', (ApplicatorControlError,), args)
 
 
 if __name__ == '__main__':

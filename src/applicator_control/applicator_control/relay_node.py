@@ -2,8 +2,9 @@
 
 A digital output closes a solid-state relay in parallel with the Force America "Burst"
 switch; it is active-low as wired in the report (the pin is driven low to spread). The
-output is OFF at start-up, when no command has arrived for `watchdog_s`, on SIGINT or
-SIGTERM, and on any exception. The state is published reliable and transient-local, so a
+output is OFF at start-up, when no command has arrived for `watchdog_s` of wall time
+(also with `use_sim_time` and a stopped clock), on SIGINT or SIGTERM, and on any
+exception. The state is published reliable and transient-local, so a
 late `ros2 topic echo` still sees the current output.
 """
 
@@ -13,11 +14,9 @@ from dataclasses import asdict
 import signal
 from types import FrameType
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
-import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
@@ -26,6 +25,8 @@ from applicator_control.qos import COMMAND_QOS, STATE_QOS
 from applicator_control.relay_backends import RELAY_BACKENDS, make_relay
 from applicator_control.relay_supervisor import RelayState, RelaySupervisor
 from friction_msgs.msg import ApplicationCommand, ApplicatorState
+from snowplow_runtime.diagnostics import ERROR, OK, DiagnosticsPublisher
+from snowplow_runtime.node_main import run_node
 
 BACKEND_PARAMETERS = {
     'sim': {},
@@ -63,7 +64,7 @@ class RelayNode(Node):
                              **options)
         self._supervisor = RelaySupervisor(backend, self.get_parameter('watchdog_s').value)
         self._state_pub = self.create_publisher(ApplicatorState, 'applicator/state', STATE_QOS)
-        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._diagnostics = DiagnosticsPublisher(self)
         self._hardware_id = ' '.join([backend_name, *map(str, options.values())])
         self._last_published: RelayState | None = None
         self._commands = 0
@@ -73,19 +74,36 @@ class RelayNode(Node):
             f'active_low={backend.active_low}, watchdog {self._supervisor.watchdog_s} s')
         self.create_subscription(ApplicationCommand, 'applicator/command', self._on_command,
                                  COMMAND_QOS)
-        self.create_timer(self.get_parameter('state_period_s').value, self._tick)
+        period = self.get_parameter('state_period_s').value
+        self.create_timer(period, self._tick)
+        # The watchdog counts wall time (RelaySupervisor), so it is also checked on the
+        # steady clock: with use_sim_time and a stopped /clock the output must still trip
+        # OFF, and the executor must still wake up to act on SIGINT and SIGTERM.
+        self.create_timer(period, self._watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _on_command(self, msg: ApplicationCommand) -> None:
         self._commands += 1
         self._publish(self._supervisor.command(msg.apply))
 
     def _tick(self) -> None:
+        """Every state period of the node's clock: watchdog, state and report."""
         state = self._supervisor.tick()
-        if self._last_published is None or state.fault != self._last_published.fault:
-            if state.fault:
-                self.get_logger().warning(f'output forced OFF: {state.fault}')
+        self._warn_of_new_fault(state)
         self._publish(state)
         self._report(state)
+
+    def _watch(self) -> None:
+        """Every state period of wall time: the watchdog; a change is published at once."""
+        state = self._supervisor.tick()
+        last = self._last_published
+        if last is None or (state.fault, state.applicator_on) != (last.fault, last.applicator_on):
+            self._warn_of_new_fault(state)
+            self._publish(state)
+
+    def _warn_of_new_fault(self, state: RelayState) -> None:
+        if state.fault and (self._last_published is None
+                            or state.fault != self._last_published.fault):
+            self.get_logger().warning(f'output forced OFF: {state.fault}')
 
     def _publish(self, state: RelayState) -> None:
         msg = ApplicatorState(
@@ -99,16 +117,11 @@ class RelayNode(Node):
         self._last_published = state
 
     def _report(self, state: RelayState) -> None:
-        level = DiagnosticStatus.ERROR if state.fault else DiagnosticStatus.OK
         values = {**asdict(state), 'commands_received': self._commands}
-        status = DiagnosticStatus(
-            level=level, name=f'{self.get_name()}: applicator relay',
-            message=state.fault or ('spreading' if state.applicator_on else 'off'),
-            hardware_id=self._hardware_id,
-            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self._diag_pub.publish(array)
+        self._diagnostics.publish(self._diagnostics.status(
+            'applicator relay', ERROR if state.fault else OK,
+            state.fault or ('spreading' if state.applicator_on else 'off'),
+            self._hardware_id, values))
 
     def shutdown_output(self) -> None:
         """Drive OFF and release the output, then publish that final state."""
@@ -125,23 +138,11 @@ def _interrupt(signum: int, _frame: FrameType | None) -> None:
 def main(args: list[str] | None = None) -> None:
     # SIGINT and SIGTERM end the spin with the context still up, so the final OFF state
     # is published before the process exits (rclpy's own handlers would shut it first).
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, _interrupt)
     signal.signal(signal.SIGTERM, _interrupt)
-    node = None
-    try:
-        node = RelayNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ApplicatorControlError as error:  # absent device, bad backend: say so clearly
-        rclpy.logging.get_logger('relay_node').fatal(str(error))
-        raise SystemExit(1) from None
-    finally:
-        if node is not None:
-            node.shutdown_output()  # whatever ended the spin, the output ends OFF
-            node.destroy_node()
-        rclpy.try_shutdown()
+    # whatever ended the spin, the output ends OFF
+    run_node(RelayNode, 'relay_node', (ApplicatorControlError,), args,
+             signal_handlers=SignalHandlerOptions.NO, cleanup=RelayNode.shutdown_output)
 
 
 if __name__ == '__main__':

@@ -217,3 +217,19 @@ def test_material_lands_on_the_measured_spot(v0, accelerations, start, length, d
     for effect_index, edge in released:
         assert truth[effect_index] - gap == pytest.approx(edge.road_position_m, abs=bound)
         assert truth[effect_index] - gap >= edge.road_position_m - 0.5 * 3.0 * response**2
+
+
+def test_an_edge_at_the_previous_crossing_time_is_accepted_after_the_odometer_moved():
+    """The controller's case: an OFF edge decided now (the odometer extrapolated at the
+    latest speed), then slower speed samples for that instant, then an ON edge whose
+    crossing the controller holds at the OFF edge's time."""
+    scheduler = ApplicationScheduler(TimingConfig(6.0, 0.1))
+    scheduler.add_speed(0.0, 10.0)
+    scheduler.submit_edge(True, 0.5, 0.5)
+    off = scheduler.submit_edge(False, 1.0, 1.0)  # 10 m, extrapolated at 10 m/s
+    scheduler.add_speed(1.0, 6.0)  # the truck was braking: 8 m at t = 1 s
+    on = scheduler.submit_edge(True, 1.2, 1.0)
+    assert on.road_position_m == off.road_position_m  # not behind the OFF edge
+    assert [edge.on for edge in scheduler.poll(3.0)] == [True, False, True]
+    with pytest.raises(InvalidInputError, match='road order'):
+        scheduler.submit_edge(False, 1.3, 0.99)  # an earlier crossing still is out of order

@@ -33,7 +33,6 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 import rclpy
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
@@ -46,6 +45,7 @@ from rosgraph_msgs.msg import Clock
 
 from daq_driver.bag_io import BagError, matching_qos, message_class, open_bag
 from daq_driver.subscriber_gate import SubscriberGate
+from snowplow_runtime.node_main import run_node
 
 """s to wait after the subscribers matched before playback starts (as daq_node does)."""
 
@@ -221,20 +221,8 @@ def main(args: list[str] | None = None) -> None:
         prog='play', description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     ).parse_args(remove_ros_args(argv)[1:])
-    rclpy.init(args=argv)
-    node = None
-    try:
-        node = BagPlayer()
-        rclpy.spin_until_future_complete(node, node.finished)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except BagError as error:  # missing bag, unknown topic, bad parameter: no traceback
-        rclpy.logging.get_logger('bag_player').fatal(str(error))
-        raise SystemExit(1) from None
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(BagPlayer, 'bag_player', (BagError,), argv,
+             spin=lambda node: rclpy.spin_until_future_complete(node, node.finished))
 
 
 if __name__ == '__main__':

@@ -54,6 +54,7 @@ from rosbags.interfaces import (
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from daq_driver.bag_io import BagError, friction_typestore, matching_qos, message_class
+from snowplow_runtime.node_main import run_node
 
 GRAPH_TOPICS = (
     '/friction_wheel/samples', '/friction_wheel/compensated', '/friction/estimate',
@@ -234,24 +235,17 @@ def main(args: list[str] | None = None) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     ).parse_args(remove_ros_args(argv)[1:])
     # Ctrl-C and SIGTERM only set a flag: the executor is never interrupted in the middle
-    # of writing a message, and the loop below then closes the bag.
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    # of writing a message; the loop then ends and the bag is closed.
     stop = threading.Event()
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())
-    node = None
-    try:
-        node = BagRecorder()
+
+    def record(node: BagRecorder) -> None:
         while not stop.is_set() and not node.done:
             rclpy.spin_once(node, timeout_sec=0.1)
-    except BagError as error:  # bad parameter or unwritable output: say so, no traceback
-        rclpy.logging.get_logger('bag_recorder').fatal(str(error))
-        raise SystemExit(1) from None
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
+
+    run_node(BagRecorder, 'bag_recorder', (BagError,), argv,
+             signal_handlers=SignalHandlerOptions.NO, spin=record, cleanup=BagRecorder.close)
 
 
 if __name__ == '__main__':

@@ -5,8 +5,9 @@ four sources (`source` parameter): the built-in simulator (`sim`), a recorded CS
 (`csv`), a rosbag2 (`bag`) or a Sensoray 626 through comedi (`comedi`). Sequence numbers
 continue across batches so consumers can count gaps; saturated and non-finite samples
 are flagged, never dropped or silently repaired. `/diagnostics` reports the measured
-rate, dropped samples and flag counts. `~/zero_offset` (std_srvs/Trigger) re-zeroes the
-force and acceleration channels from the last `zero_offset_window_s` of data.
+rate, dropped samples and flag counts, and warns of those since its previous report.
+`~/zero_offset` (std_srvs/Trigger) re-zeroes the force and acceleration channels from
+the last `zero_offset_window_s` of data.
 
 Recorded and simulated sources are paced at `rate_factor` times real time; 0 means as
 fast as every subscriber acknowledges (reliable QoS, nothing lost). With
@@ -21,7 +22,6 @@ import queue
 import threading
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
 from rcl_interfaces.msg import (
     FloatingPointRange,
@@ -29,8 +29,6 @@ from rcl_interfaces.msg import (
     ParameterDescriptor,
     SetParametersResult,
 )
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
@@ -51,6 +49,8 @@ from daq_driver.sample_sources import (
 )
 from daq_driver.subscriber_gate import SubscriberGate
 from friction_msgs.msg import WheelSamples
+from snowplow_runtime.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
+from snowplow_runtime.node_main import run_node
 
 SOURCES = ('sim', 'csv', 'bag', 'comedi')
 
@@ -95,7 +95,7 @@ class DaqNode(Node):
                                           RELIABLE_ALL if lossless else qos_profile_sensor_data)
         self._clock_pub = self.create_publisher(Clock, '/clock', 10) \
             if self._publish_clock else None
-        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._diagnostics = DiagnosticsPublisher(self)
         self.create_service(Trigger, '~/zero_offset', self._zero_offset)
 
         window = round(p('zero_offset_window_s').value * self._fs)
@@ -107,6 +107,7 @@ class DaqNode(Node):
         self._ended = False
         self._counts = {'samples': 0, 'dropped_samples': 0, 'saturated_samples': 0,
                         'non_finite_samples': 0, 'batches': 0}
+        self._reported_counts = dict(self._counts)  # at the previous /diagnostics report
         self._rate_window: deque[tuple[float, int]] = deque(maxlen=64)
         self._hardware_error = ''
         self._gate = SubscriberGate(self._pub.get_subscription_count, self._min_subscribers)
@@ -330,24 +331,24 @@ class DaqNode(Node):
 
     def _report(self) -> None:
         c = self._counts
+        recent = {key.replace('_', ' '): c[key] - self._reported_counts[key]
+                  for key in ('saturated_samples', 'non_finite_samples', 'dropped_samples')}
+        self._reported_counts = dict(c)
         if self._hardware_error:
-            level, message = DiagnosticStatus.ERROR, self._hardware_error
+            level, message = ERROR, self._hardware_error
+        elif any(recent.values()):
+            level = WARN
+            message = ', '.join(f'{n} {what}' for what, n in recent.items() if n) \
+                + ' since the last report'
         elif self._ended:
-            level, message = DiagnosticStatus.OK, 'end of recorded data'
-        elif c['saturated_samples'] or c['non_finite_samples'] or c['dropped_samples']:
-            level, message = DiagnosticStatus.WARN, 'samples flagged or dropped'
+            level, message = OK, 'end of recorded data'
         else:
-            level, message = DiagnosticStatus.OK, 'acquiring'
+            level, message = OK, 'acquiring'
         values = {**c, 'measured_rate_hz': f'{self._measured_rate():.1f}',
                   'nominal_rate_hz': self._fs, 'next_sequence': self._sequence,
                   'source': self._source_name}
-        status = DiagnosticStatus(
-            level=level, name=f'{self.get_name()}: friction wheel DAQ', message=message,
-            hardware_id=self._hardware_id(),
-            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self._diag_pub.publish(array)
+        self._diagnostics.publish(self._diagnostics.status(
+            'friction wheel DAQ', level, message, self._hardware_id(), values))
 
     def _hardware_id(self) -> str:
         p = self.get_parameter
@@ -362,20 +363,7 @@ class DaqNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = DaqNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except DaqError as error:  # absent device, bad file or setting: say so, no traceback
-        rclpy.logging.get_logger('daq_node').fatal(str(error))
-        raise SystemExit(1) from None
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(DaqNode, 'daq_node', (DaqError,), args)
 
 
 if __name__ == '__main__':

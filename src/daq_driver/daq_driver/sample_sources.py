@@ -21,7 +21,6 @@ from daq_driver.calibration import ChannelCalibration
 from daq_driver.csv_source import CsvSource
 from daq_driver.errors import DaqError
 from daq_driver.scenario import load_scenario, resolve_scenario
-from daq_driver.wheel_simulator import WheelSimulator
 
 
 @dataclass(frozen=True)
@@ -71,6 +70,11 @@ class SimSource(SampleSource):
 
     def __init__(self, scenario: str, seed: int | None, front_end: AnalogFrontEnd,
                  sensor_offsets_v: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)) -> None:
+        try:  # only the simulator needs scipy: the other sources never load it
+            from daq_driver.wheel_simulator import WheelSimulator
+        except ImportError as error:
+            raise DaqError(f'source sim: the simulator cannot be loaded ({error})') from error
+
         loaded = load_scenario(resolve_scenario(scenario))
         self.sample_rate_hz = loaded.sample_rate_hz
         self._simulator = WheelSimulator(loaded, seed=seed)

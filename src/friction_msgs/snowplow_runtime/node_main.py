@@ -30,10 +30,11 @@ def run_node(
     shutdown.
 
     An exception of `errors` (a bad setting, an absent device) is logged as one fatal
-    line under `name` and exits with CONFIG_EXIT_CODE, without a traceback. `cleanup`
-    runs on the node before it is destroyed, however the spin ended. A node that must act
-    on SIGINT/SIGTERM before the context goes down installs its own handlers and passes
-    ``signal_handlers=SignalHandlerOptions.NO``.
+    line under `name` and exits with CONFIG_EXIT_CODE, without a traceback; an exception
+    raised once the context is shut down (a callback cut short by Ctrl-C) is the stop,
+    not an error. `cleanup` runs on the node before it is destroyed, however the spin
+    ended. A node that must act on SIGINT/SIGTERM before the context goes down installs
+    its own handlers and passes ``signal_handlers=SignalHandlerOptions.NO``.
     """
     rclpy.init(args=args, signal_handler_options=signal_handlers)
     node = None
@@ -45,6 +46,11 @@ def run_node(
     except errors as error:
         rclpy.logging.get_logger(name).fatal(str(error))
         raise SystemExit(CONFIG_EXIT_CODE) from None
+    except Exception:
+        # rclpy shuts the context down on SIGINT/SIGTERM from its signal thread, so a
+        # callback running at that moment fails on its publisher: that is the stop.
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             cleanup(node)

@@ -7,7 +7,7 @@ import pytest
 import rclpy
 from rclpy.node import Node
 
-from snowplow_runtime.diagnostics import DIAGNOSTICS_TOPIC, WARN, DiagnosticsReporter
+from snowplow_runtime.diagnostics import DIAGNOSTICS_TOPIC, OK, WARN, DiagnosticsPublisher
 from snowplow_runtime.node_main import CONFIG_EXIT_CODE, run_node
 
 
@@ -69,25 +69,39 @@ def test_other_errors_are_not_swallowed():
     assert not rclpy.ok()
 
 
-def test_reporter_publishes_a_named_stamped_status():
+def test_statuses_are_named_after_the_node_and_published_stamped():
     rclpy.init()
     try:
         node = Node('reporting_node')
         received: list[DiagnosticArray] = []
         node.create_subscription(DiagnosticArray, DIAGNOSTICS_TOPIC, received.append, 10)
-        reporter = DiagnosticsReporter(node, 'friction wheel DAQ')
-        status = reporter.publish(WARN, 'dropped samples', 'sim', {'dropped': 3, 'rate': 400.0})
+        diagnostics = DiagnosticsPublisher(node)
+        daq = diagnostics.status('friction wheel DAQ', WARN, 'dropped samples', 'sim',
+                                 {'dropped': 3, 'rate': 400.0})
+        relay = diagnostics.status('relay feedback', OK, 'relay off', 'applicator', {})
+        diagnostics.publish(daq, relay)
         for _ in range(50):
             rclpy.spin_once(node, timeout_sec=0.1)
             if received:
                 break
         assert len(received) == 1
-        got = received[0].status[0]
-        assert got.name == 'reporting_node: friction wheel DAQ' == status.name
-        assert got.level == WARN and got.message == 'dropped samples' and got.hardware_id == 'sim'
-        assert [(kv.key, kv.value) for kv in got.values] == [('dropped', '3'), ('rate', '400.0')]
+        first, second = received[0].status
+        assert first.name == 'reporting_node: friction wheel DAQ'
+        assert first.level == WARN and first.message == 'dropped samples'
+        assert first.hardware_id == 'sim'
+        assert [(kv.key, kv.value) for kv in first.values] == [('dropped', '3'), ('rate', '400.0')]
+        assert second.name == 'reporting_node: relay feedback' and second.level == OK
         assert received[0].header.stamp.sec > 0
         node.destroy_node()
     finally:
         rclpy.try_shutdown()
 
+
+def test_an_error_after_the_context_shut_down_is_the_stop():
+    def cut_short(node: Node) -> None:
+        rclpy.shutdown()
+        raise RuntimeError('publisher\'s context is invalid')
+
+    recorder = Recorder()
+    run_node(recorder.node, 'runtime_test_node', (SettingError,), [], spin=cut_short)
+    assert recorder.calls == ['destroy']

@@ -3,9 +3,9 @@
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import butter, sosfilt, sosfilt_zi
 
 from friction_sensing.errors import ConfigError
+from friction_sensing.linear_filters import StreamingFilter, butterworth_sos
 from friction_sensing.sample_quality import LastGoodHold, as_batch, good_samples
 from friction_sensing.validation import require_int, require_positive
 
@@ -37,8 +37,10 @@ class ButterworthLowPass:
                 f'butterworth.cutoff_hz = {config.cutoff_hz} must be below the Nyquist '
                 f'frequency {nyquist} Hz'
             )
-        self._sos = butter(config.order, config.cutoff_hz, fs=sample_rate_hz, output='sos')
-        self._zi: np.ndarray | None = None
+        self._filter = StreamingFilter.from_sos(
+            butterworth_sos(config.order, config.cutoff_hz, sample_rate_hz)
+        )
+        self._started = False
         self._hold = LastGoodHold()
 
     def process(self, x: np.ndarray, good: np.ndarray | None = None) -> np.ndarray:
@@ -46,15 +48,12 @@ class ButterworthLowPass:
         x = as_batch('x', x)
         ok = good_samples(x, good)
         held = self._hold.process(x, ok)
-        if x.shape[0] == 0:
-            return held
-        if self._zi is None:
-            if not ok.any():
-                return np.zeros_like(held)
+        if self._started:
+            return self._filter.process(held[None, :])[0]
+        out = np.zeros_like(held)
+        if ok.any():
             first = int(np.argmax(ok))
-            self._zi = sosfilt_zi(self._sos) * held[first]
-            out = np.zeros_like(held)
-            out[first:], self._zi = sosfilt(self._sos, held[first:], zi=self._zi)
-            return out
-        out, self._zi = sosfilt(self._sos, held, zi=self._zi)
+            self._filter.hold_steady(held[first:first + 1])
+            self._started = True
+            out[first:] = self._filter.process(held[None, first:])[0]
         return out

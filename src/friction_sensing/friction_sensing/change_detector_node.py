@@ -16,8 +16,10 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 
 from friction_msgs.msg import FrictionEstimate, SurfaceChangeEvent
-from friction_sensing.node_support import PipelineStageNode, run
+from friction_sensing.errors import ConfigError
+from friction_sensing.node_support import PipelineStageNode
 from friction_sensing.pipeline import DetectionStage
+from snowplow_runtime.node_main import run_node
 
 ESTIMATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 EVENT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
@@ -41,9 +43,9 @@ class ChangeDetectorNode(PipelineStageNode):
 
     def _on_estimate(self, msg: FrictionEstimate) -> None:
         count = len(msg.mu)
-        self.track(msg.first_sequence, count)
-        detection = self.timed(lambda: self.stage.process(
-            np.asarray(msg.mu), np.asarray(msg.valid, bool)))
+        valid = np.asarray(msg.valid, bool)
+        self.track(msg.first_sequence, count, int(np.count_nonzero(~valid)))
+        detection = self.timed(lambda: self.stage.process(np.asarray(msg.mu), valid))
         # stage index -> sequence number, through this batch (the input has no gaps
         # inside a batch; a change found across a gap is placed as if there was none)
         offset = msg.first_sequence - self._processed
@@ -73,7 +75,7 @@ class ChangeDetectorNode(PipelineStageNode):
 
 
 def main(args: list[str] | None = None) -> None:
-    run(ChangeDetectorNode, 'change_detector_node', args)
+    run_node(ChangeDetectorNode, 'change_detector_node', (ConfigError,), args)
 
 
 if __name__ == '__main__':

@@ -1,7 +1,8 @@
-"""Exponentially forgetting sums ``S[n] = lam S[n-1] + u[n]`` with carried lfilter state."""
+"""Exponentially forgetting sums ``S[n] = lam S[n-1] + u[n]`` with carried state."""
 
 import numpy as np
-from scipy.signal import lfilter
+
+from friction_sensing.linear_filters import StreamingFilter
 
 
 def forgetting_factor(time_constant_s: float, sample_rate_hz: float) -> float:
@@ -20,18 +21,12 @@ class ExponentialSum:
         if not 0.0 <= factor < 1.0:
             raise ValueError('factor must be in [0, 1)')
         self.factor = factor
-        self._a = np.array([1.0, -factor])
-        self._last = np.zeros(channels)
+        self._filter = StreamingFilter.exponential(factor, channels)
 
     def process(self, u: np.ndarray) -> np.ndarray:
         """Return the sums after each sample of the batch ``u`` (channels, n)."""
-        if u.shape[1] == 0:
-            return np.zeros(u.shape)
-        zi = (self.factor * self._last)[:, None]
-        out, _ = lfilter([1.0], self._a, u, axis=1, zi=zi)
-        self._last = out[:, -1].copy()
-        return out
+        return self._filter.process(u)
 
     def restart(self) -> None:
         """Forget everything: the sums start again from zero."""
-        self._last = np.zeros_like(self._last)
+        self._filter.state = 0.0

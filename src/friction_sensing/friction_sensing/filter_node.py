@@ -14,8 +14,10 @@ import numpy as np
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from friction_msgs.msg import FrictionEstimate, WheelSamples
-from friction_sensing.node_support import PipelineStageNode, run
+from friction_sensing.errors import ConfigError
+from friction_sensing.node_support import PipelineStageNode, unusable_count
 from friction_sensing.pipeline import EstimationStage
+from snowplow_runtime.node_main import run_node
 
 FILTER_TYPES = {
     'butterworth': FrictionEstimate.FILTER_BUTTERWORTH,
@@ -40,10 +42,11 @@ class FilterNode(PipelineStageNode):
                                  self.stream_qos)
 
     def _on_samples(self, msg: WheelSamples) -> None:
-        self.track(msg.first_sequence, len(msg.lateral_force))
+        flags = np.asarray(msg.flags, np.uint8)
+        self.track(msg.first_sequence, len(msg.lateral_force), unusable_count(flags))
         estimate = self.timed(lambda: self.stage.process(
             np.asarray(msg.lateral_force), np.asarray(msg.vertical_acceleration),
-            np.asarray(msg.speed), np.asarray(msg.flags, np.uint8)))
+            np.asarray(msg.speed), flags))
         out = FrictionEstimate(
             header=msg.header, first_sequence=msg.first_sequence, sample_rate=msg.sample_rate,
             mu=estimate.mu, mu_stddev=estimate.mu_sigma,
@@ -54,7 +57,7 @@ class FilterNode(PipelineStageNode):
 
 
 def main(args: list[str] | None = None) -> None:
-    run(FilterNode, 'filter_node', args)
+    run_node(FilterNode, 'filter_node', (ConfigError,), args)
 
 
 if __name__ == '__main__':

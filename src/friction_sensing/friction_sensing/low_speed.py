@@ -13,8 +13,8 @@ Above that speed mu passes through unchanged. ``distance_m = 0`` disables it.
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import lfilter
 
+from friction_sensing.linear_filters import BlockScheduledSum
 from friction_sensing.sample_quality import as_batch, good_samples
 from friction_sensing.validation import require_non_negative, require_positive
 
@@ -42,9 +42,7 @@ class LowSpeedSmoother:
     def __init__(self, config: LowSpeedSmoothingConfig, sample_rate_hz: float) -> None:
         self._config = config
         self._fs = sample_rate_hz
-        self._index = 0
-        self._state = np.zeros(2)
-        self._factor = 0.0
+        self._sums = BlockScheduledSum(BLOCK, 2)
 
     def process(self, mu: np.ndarray, speed_mps: np.ndarray, good: np.ndarray) -> np.ndarray:
         """Smoothed mu; equals mu where the speed is at or above ``below_speed_mps``."""
@@ -56,24 +54,15 @@ class LowSpeedSmoother:
         speed = np.nan_to_num(as_batch('speed_mps', speed_mps, n), nan=cfg.min_speed_mps)
         ok = good_samples(mu, good)
         channels = np.stack((ok.astype(np.float64), np.where(ok, mu, 0.0)))
-        out = mu.copy()
-        pos = 0
-        while pos < n:
-            index = self._index + pos
-            if index % BLOCK == 0:
-                v = max(float(speed[pos]), cfg.min_speed_mps)
-                tau = cfg.distance_m / v if v < cfg.below_speed_mps else 0.0
-                self._factor = float(np.exp(-1.0 / (tau * self._fs))) if tau > 0 else 0.0
-            stop = min(n, pos + BLOCK - index % BLOCK)
-            a = self._factor
-            sums, _ = lfilter([1.0], [1.0, -a], channels[:, pos:stop], axis=1,
-                              zi=(a * self._state)[:, None])
-            self._state = sums[:, -1].copy()
-            if a > 0.0:
-                have = sums[0] > 0.0
-                out[pos:stop] = np.where(
-                    have, sums[1] / np.where(have, sums[0], 1.0), mu[pos:stop]
-                )
-            pos = stop
-        self._index += n
-        return out
+        sums = self._sums.process(channels, self._factors(speed[self._sums.block_starts(n)]))
+        # Where the factor is 0 the sums are the inputs themselves and the mean is mu.
+        have = sums[0] > 0.0
+        return np.where(have, sums[1] / np.where(have, sums[0], 1.0), mu)
+
+    def _factors(self, speed_mps: np.ndarray) -> np.ndarray:
+        """Forgetting factor ``exp(-v / (distance fs))`` of each block (0 at speed)."""
+        cfg = self._config
+        v = np.maximum(speed_mps, cfg.min_speed_mps)
+        return np.where(
+            v < cfg.below_speed_mps, np.exp(-v / (cfg.distance_m * self._fs)), 0.0
+        )

@@ -15,10 +15,8 @@ import time
 from typing import Any
 
 from ament_index_python.packages import get_package_share_directory
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
@@ -26,9 +24,12 @@ import yaml
 
 from friction_sensing.config_loader import WILDCARDS, pipeline_config_from_parameters
 from friction_sensing.errors import ConfigError
+from friction_sensing.pipeline import BAD_SAMPLE_FLAGS
 from friction_sensing.pipeline_config import PipelineConfig
+from friction_sensing.stream_health import StreamHealth
+from snowplow_runtime.diagnostics import OK, WARN, DiagnosticsPublisher
 
-NODE_PARAMETERS = ('reliable', 'diagnostics_period_s')
+NODE_PARAMETERS = ('reliable', 'diagnostics_period_s', 'input_timeout_s')
 """Parameters of the nodes themselves, not of the pipeline."""
 
 RELIABLE_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
@@ -58,6 +59,11 @@ def section_defaults(node_name: str) -> dict[str, Any]:
     return merged
 
 
+
+def unusable_count(flags: np.ndarray) -> int:
+    """Samples of a batch whose force is unusable (saturated, non-finite, uncompensated)."""
+    return int(np.count_nonzero(flags & BAD_SAMPLE_FLAGS))
+
 class PipelineStageNode(Node):
     """A node running one stage of the friction pipeline on a topic."""
 
@@ -73,15 +79,16 @@ class PipelineStageNode(Node):
             read_only=True))
         self.declare_parameter('diagnostics_period_s', 1.0, ParameterDescriptor(
             description='s between /diagnostics reports', read_only=True))
+        self.declare_parameter('input_timeout_s', 0.5, ParameterDescriptor(
+            description='s without input before /diagnostics warns', read_only=True))
         self.config = self._config({})
         self.stage = build_stage(self.config)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.stream_qos = RELIABLE_ALL if self.get_parameter('reliable').value \
             else qos_profile_sensor_data
-        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.health = {'batches': 0, 'samples': 0, 'sequence_gaps': 0, 'lost_samples': 0}
+        self._diagnostics = DiagnosticsPublisher(self)
+        self.health = StreamHealth(self.get_parameter('input_timeout_s').value)
         self._busy_s = 0.0
-        self._expected_sequence: int | None = None
         self.create_timer(self.get_parameter('diagnostics_period_s').value, self._report)
 
     def _config(self, changed: dict[str, Any]) -> PipelineConfig:
@@ -104,19 +111,13 @@ class PipelineStageNode(Node):
         except ConfigError as error:
             return SetParametersResult(successful=False, reason=str(error))
         self.config, self.stage = config, stage
-        self._expected_sequence = None
+        self.health.restart()
         self.get_logger().info(f'parameters changed, stage restarted: {changed}')
         return SetParametersResult(successful=True)
 
-    def track(self, first_sequence: int, count: int) -> None:
-        """Count a batch and any gap in the sequence numbers before it."""
-        expected = self._expected_sequence
-        if expected is not None and first_sequence != expected:
-            self.health['sequence_gaps'] += 1
-            self.health['lost_samples'] += max(0, first_sequence - expected)
-        self._expected_sequence = first_sequence + count
-        self.health['batches'] += 1
-        self.health['samples'] += count
+    def track(self, first_sequence: int, count: int, unusable: int = 0) -> None:
+        """Count a batch, `unusable` of its samples, and any gap in the sequence before it."""
+        self.health.add(time.monotonic(), first_sequence, count, unusable)
 
     def timed(self, work: Callable[[], Any]) -> Any:
         """Run `work`, adding its duration to the processing-time statistic."""
@@ -127,33 +128,10 @@ class PipelineStageNode(Node):
             self._busy_s += time.perf_counter() - start
 
     def _report(self) -> None:
-        h = self.health
-        level = DiagnosticStatus.WARN if h['sequence_gaps'] else DiagnosticStatus.OK
-        message = 'sequence gaps in the input' if h['sequence_gaps'] else 'processing'
-        per_batch_ms = 1e3 * self._busy_s / h['batches'] if h['batches'] else 0.0
-        values = {**h, 'mean_processing_ms_per_batch': f'{per_batch_ms:.3f}'}
-        status = DiagnosticStatus(
-            level=level, name=f'{self.get_name()}: friction pipeline stage', message=message,
-            hardware_id='friction_wheel',
-            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self._diag_pub.publish(array)
-
-
-def run(node_type: Callable[[], Node], name: str, args: list[str] | None = None) -> None:
-    """The nodes' main(): spin until Ctrl-C; a bad parameter is one clear fatal line."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = node_type()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ConfigError as error:
-        rclpy.logging.get_logger(name).fatal(f'invalid parameters: {error}')
-        raise SystemExit(2) from None
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        health = self.health.report(time.monotonic())
+        batches = health.values['batches']
+        per_batch_ms = 1e3 * self._busy_s / batches if batches else 0.0
+        values = {**health.values, 'mean_processing_ms_per_batch': f'{per_batch_ms:.3f}'}
+        self._diagnostics.publish(self._diagnostics.status(
+            'friction pipeline stage', OK if health.ok else WARN, health.message,
+            'friction_wheel', values))

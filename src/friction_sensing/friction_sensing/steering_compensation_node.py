@@ -13,8 +13,10 @@ from typing import Any
 import numpy as np
 
 from friction_msgs.msg import WheelSamples
-from friction_sensing.node_support import PipelineStageNode, run
+from friction_sensing.errors import ConfigError
+from friction_sensing.node_support import PipelineStageNode, unusable_count
 from friction_sensing.pipeline import SteeringStage
+from snowplow_runtime.node_main import run_node
 
 
 class SteeringCompensationNode(PipelineStageNode):
@@ -28,17 +30,17 @@ class SteeringCompensationNode(PipelineStageNode):
                                  self.stream_qos)
 
     def _on_samples(self, msg: WheelSamples) -> None:
-        self.track(msg.first_sequence, len(msg.lateral_force))
+        flags_in = np.asarray(msg.flags, np.uint8)
+        self.track(msg.first_sequence, len(msg.lateral_force), unusable_count(flags_in))
         force, flags = self.timed(lambda: self.stage.process(
-            np.asarray(msg.lateral_force), np.asarray(msg.lateral_acceleration),
-            np.asarray(msg.flags, np.uint8)))
+            np.asarray(msg.lateral_force), np.asarray(msg.lateral_acceleration), flags_in))
         msg.lateral_force = force
         msg.flags = np.asarray(flags, np.uint8).tobytes()
         self._pub.publish(msg)
 
 
 def main(args: list[str] | None = None) -> None:
-    run(SteeringCompensationNode, 'steering_compensation_node', args)
+    run_node(SteeringCompensationNode, 'steering_compensation_node', (ConfigError,), args)
 
 
 if __name__ == '__main__':

@@ -10,6 +10,8 @@ from friction_sensing.accel_aided import AccelAidedConfig, AccelAidedFilter
 from friction_sensing.errors import ConfigError
 from friction_sensing.hann_mean import MovingStats
 
+from batch_checks import assert_split_invariant
+
 FS = 400.0
 
 
@@ -74,15 +76,8 @@ def test_batch_split_invariance(cuts):
     force = force[:2000]
     accel = accel[:2000]
     force[300] = np.nan
-    whole = AccelAidedFilter(AccelAidedConfig(), FS).process(force, accel)
-    stage = AccelAidedFilter(AccelAidedConfig(), FS)
-    parts = [
-        stage.process(f, a)
-        for f, a in zip(np.split(force, cuts), np.split(accel, cuts), strict=True)
-    ]
-    for k, field in enumerate(whole):
-        joined = np.concatenate([p[k] for p in parts])
-        np.testing.assert_allclose(joined, field, rtol=1e-9, atol=1e-9 * np.abs(field).max())
+    assert_split_invariant(lambda: AccelAidedFilter(AccelAidedConfig(), FS), [force, accel],
+                           cuts)
 
 
 @settings(max_examples=30, deadline=None)

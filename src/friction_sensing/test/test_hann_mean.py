@@ -9,6 +9,8 @@ from friction_sensing.errors import ConfigError
 from friction_sensing.hann_mean import HannMeanConfig, HannMovingMean, MovingStats
 from friction_sensing.sliding_sums import hann_weights
 
+from batch_checks import assert_split_invariant
+
 FS = 400.0
 RNG = np.random.default_rng(21)
 
@@ -68,11 +70,7 @@ def test_white_noise_variance_reduction_is_the_kish_factor():
 def test_batch_split_invariance(cuts):
     x = RNG.normal(1500.0, 100.0, 2500)
     x[[5, 800, 801, 1600]] = np.nan
-    whole = MovingStats(80).process(x)
-    stage = MovingStats(80)
-    parts = [stage.process(p) for p in np.split(x, cuts)]
-    for k, field in enumerate(whole):
-        np.testing.assert_allclose(np.concatenate([p[k] for p in parts]), field, rtol=1e-9)
+    assert_split_invariant(lambda: MovingStats(80), [x], cuts)
 
 
 @settings(max_examples=40, deadline=None)

@@ -6,7 +6,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-from scipy.signal import butter, sosfilt
 
 from friction_sensing.errors import ConfigError, InputDataError
 from friction_sensing.hann_mean import HannMeanConfig
@@ -18,26 +17,7 @@ from friction_sensing.pipeline_config import (
     ValidityConfig,
 )
 
-FS = 400.0
-
-
-def drive(seconds, step_s, seed, speed=15.0):
-    """Dry (mu 0.8) to icy (mu 0.3) at ``step_s`` with vibration, steering and noise."""
-    rng = np.random.default_rng(seed)
-    n = int(seconds * FS)
-    t = np.arange(n) / FS
-    mu = np.where(t < step_s, 0.8, 0.3)
-    vibration = sosfilt(butter(2, [5, 20], 'band', fs=FS, output='sos'), rng.standard_normal(n))
-    vibration /= vibration.std()
-    steer = sosfilt(butter(2, [0.05, 0.5], 'band', fs=FS, output='sos'), rng.standard_normal(n))
-    steer /= steer.std()
-    force = 1500.0 * mu * (1 - 0.1 * vibration) + 60.0 * steer + 20 * rng.standard_normal(n)
-    return {
-        'lateral_force_n': force,
-        'lateral_accel_mps2': steer + 0.05 * rng.standard_normal(n),
-        'vertical_accel_mps2': 9.81 + 3.0 * vibration,
-        'speed_mps': np.full(n, speed),
-    }
+from drive_signals import FS, drive
 
 
 @pytest.mark.parametrize('filter_type', FILTER_TYPES)

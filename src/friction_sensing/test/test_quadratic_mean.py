@@ -14,6 +14,8 @@ from friction_sensing.quadratic_mean import (
 )
 from friction_sensing.sliding_sums import hann_weights
 
+from batch_checks import assert_split_invariant
+
 FS = 400.0
 
 
@@ -96,13 +98,7 @@ def test_batch_split_invariance_with_adaptation(cuts):
     x = coupled_signal(10.0, 1000.0, -500.0, seed=7)
     x[[100, 2000, 2001]] = np.nan
     config = BiasedQmfConfig(bias_min_n=-900.0, bias_time_constant_s=5.0)
-    whole = BiasedQuadraticMeanFilter(config, FS).process(x)
-    stage = BiasedQuadraticMeanFilter(config, FS)
-    parts = [stage.process(p) for p in np.split(x, cuts)]
-    for k, field in enumerate(whole):
-        joined = np.concatenate([p[k] for p in parts])
-        # 1e-9 relative to the field's scale (the bias passes through zero at the start).
-        np.testing.assert_allclose(joined, field, rtol=1e-9, atol=1e-9 * np.abs(field).max())
+    assert_split_invariant(lambda: BiasedQuadraticMeanFilter(config, FS), [x], cuts)
 
 
 def test_flagged_samples_are_skipped():

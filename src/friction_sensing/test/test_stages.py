@@ -6,7 +6,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-from scipy.signal import butter, sosfilt
 
 from friction_sensing.errors import InputDataError
 from friction_sensing.pipeline import (
@@ -21,32 +20,7 @@ from friction_sensing.pipeline import (
 )
 from friction_sensing.pipeline_config import FILTER_TYPES, FilterConfig, PipelineConfig
 
-FS = 400.0
-
-
-def drive(seconds, step_s, seed, speed=15.0):
-    """Dry (mu 0.8) to icy (mu 0.3) at ``step_s`` with vibration, steering and noise."""
-    rng = np.random.default_rng(seed)
-    n = int(seconds * FS)
-    t = np.arange(n) / FS
-    mu = np.where(t < step_s, 0.8, 0.3)
-    vibration = sosfilt(butter(2, [5, 20], 'band', fs=FS, output='sos'), rng.standard_normal(n))
-    vibration /= vibration.std()
-    steer = sosfilt(butter(2, [0.05, 0.5], 'band', fs=FS, output='sos'), rng.standard_normal(n))
-    steer /= steer.std()
-    force = 1500.0 * mu * (1 - 0.1 * vibration) + 60.0 * steer + 20 * rng.standard_normal(n)
-    flags = np.zeros(n, np.uint8)
-    flags[1000:1010] = 2
-    force[1000:1010] = np.nan
-    flags[1500:1520] = 4  # informational
-    flags[2600:2640] = 8  # uncompensated upstream
-    return {
-        'lateral_force_n': force,
-        'lateral_accel_mps2': steer + 0.05 * rng.standard_normal(n),
-        'vertical_accel_mps2': -3.0 * vibration,
-        'speed_mps': np.full(n, speed),
-        'flags': flags,
-    }
+from drive_signals import FS, drive
 
 
 def run_stages(config, run, cuts):
@@ -72,7 +46,7 @@ def run_stages(config, run, cuts):
     lag_min_s=st.sampled_from([0.0, -0.02]),
 )
 def test_stages_fed_batch_by_batch_equal_the_pipeline_exactly(cuts, filter_type, lag_min_s):
-    run = drive(20.0, 12.0, seed=3)
+    run = drive(20.0, 12.0, seed=3, flagged=True)
     config = PipelineConfig(filter=FilterConfig(filter_type=filter_type))
     config = replace(config, steering=replace(config.steering, lag_min_s=lag_min_s))
     stages = run_stages(config, run, cuts)
@@ -100,7 +74,7 @@ def test_stages_fed_batch_by_batch_equal_the_pipeline_exactly(cuts, filter_type,
 
 
 def test_stage_outputs_types_and_events():
-    run = drive(40.0, 30.0, seed=1)
+    run = drive(40.0, 30.0, seed=1, flagged=True)
     config = PipelineConfig()
     force, flags = SteeringStage(config).process(
         run['lateral_force_n'], run['lateral_accel_mps2'], run['flags']
@@ -124,7 +98,7 @@ def test_stage_outputs_types_and_events():
 
 
 def test_flag_semantics():
-    run = drive(10.0, 100.0, seed=2)
+    run = drive(10.0, 100.0, seed=2, flagged=True)
     config = PipelineConfig()
     force, flags = SteeringStage(config).process(
         run['lateral_force_n'], run['lateral_accel_mps2'], run['flags']
@@ -151,7 +125,7 @@ def test_flag_semantics():
 
 
 def test_steering_disabled_passes_through():
-    run = drive(2.0, 100.0, seed=4)
+    run = drive(2.0, 100.0, seed=4, flagged=True)
     config = PipelineConfig()
     config = replace(config, steering=replace(config.steering, enabled=False))
     force, flags = SteeringStage(config).process(
@@ -163,7 +137,7 @@ def test_steering_disabled_passes_through():
 
 
 def test_negative_lag_delays_force_and_flags_together():
-    run = drive(5.0, 100.0, seed=5)
+    run = drive(5.0, 100.0, seed=5, flagged=True)
     config = PipelineConfig()
     config = replace(config, steering=replace(config.steering, lag_min_s=-0.02))
     stage = SteeringStage(config)

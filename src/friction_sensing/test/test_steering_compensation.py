@@ -14,6 +14,8 @@ from friction_sensing.steering_compensation import (
     SteeringCompensator,
 )
 
+from batch_checks import assert_split_invariant
+
 FS = 400.0
 
 
@@ -93,15 +95,7 @@ def test_batch_split_invariance(cuts):
     force, accel, _, _ = steering_run(7.5, 12, 70.0, seed=5)
     force[100] = np.nan
     config = SteeringCompensationConfig(lag_min_s=-0.02, delay_time_constant_s=1.0)
-    whole = SteeringCompensator(config, FS).process(force, accel)
-    stage = SteeringCompensator(config, FS)
-    parts = [
-        stage.process(f, a)
-        for f, a in zip(np.split(force, cuts), np.split(accel, cuts), strict=True)
-    ]
-    for k, field in enumerate(whole):
-        joined = np.concatenate([p[k] for p in parts])
-        np.testing.assert_allclose(joined, field, rtol=1e-9, atol=1e-9 * np.abs(field).max())
+    assert_split_invariant(lambda: SteeringCompensator(config, FS), [force, accel], cuts)
 
 
 @settings(max_examples=30, deadline=None)

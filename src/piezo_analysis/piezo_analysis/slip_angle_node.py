@@ -13,12 +13,9 @@ from collections import Counter, deque
 import math
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
-import rclpy
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.time import Time
@@ -39,6 +36,8 @@ from piezo_analysis.piezo_circuit import PiezoCircuit
 from piezo_analysis.trace_bag import DEFAULT_TOPIC, read_trace, read_trace_bag
 from piezo_analysis.vertical_load import pound_force_to_newtons, wheel_vertical_force_n
 from piezo_analysis.voltage_stream import StreamAnalyzer, VoltageBatch
+from snowplow_runtime.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
+from snowplow_runtime.node_main import run_node
 
 RESULT_TOPIC = 'piezo/slip_angle'
 BAG_PUBLISH_PERIOD_S = 0.01
@@ -123,7 +122,7 @@ class SlipAngleNode(Node):
         self._publisher = self.create_publisher(
             SlipAngleEstimate, RESULT_TOPIC,
             QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
-        self._diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._diagnostics = DiagnosticsPublisher(self)
         self.create_timer(self._value('diagnostics_period_s'), self._report)
 
         params = self._analysis_params()
@@ -221,13 +220,13 @@ class SlipAngleNode(Node):
         stream = self._stream
         gaps = stream.gaps if stream is not None else 0
         if self._idle:
-            level, message = DiagnosticStatus.ERROR, 'no reference profile: nothing analysed'
+            level, message = ERROR, 'no reference profile: nothing analysed'
         elif stream is not None and self._batches == self._batches_at_report:
-            level, message = DiagnosticStatus.WARN, 'no voltage batches received'
+            level, message = WARN, 'no voltage batches received'
         elif gaps != self._gaps_at_report:
-            level, message = DiagnosticStatus.WARN, 'sequence gaps: buffer restarted'
+            level, message = WARN, 'sequence gaps: buffer restarted'
         else:
-            level, message = DiagnosticStatus.OK, 'analysing'
+            level, message = OK, 'analysing'
         self._batches_at_report, self._gaps_at_report = self._batches, gaps
         values = {
             'source': self._source,
@@ -241,30 +240,12 @@ class SlipAngleNode(Node):
             'buffer_length_s': f'{stream.duration_s:.3f}' if stream is not None else '0.000',
             'bag_results_pending': len(self._bag_results),
         }
-        status = DiagnosticStatus(
-            level=level, name=f'{self.get_name()}: piezo slip angle', message=message,
-            hardware_id=self._frame_id,
-            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self._diagnostics.publish(array)
+        self._diagnostics.publish(self._diagnostics.status(
+            'piezo slip angle', level, message, self._frame_id, values))
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SlipAngleNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except PiezoAnalysisError as error:  # bad parameter/file: clear message, no traceback
-        rclpy.logging.get_logger('slip_angle_node').fatal(str(error))
-        raise SystemExit(2) from None
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SlipAngleNode, 'slip_angle_node', (PiezoAnalysisError,), args)
 
 
 if __name__ == '__main__':

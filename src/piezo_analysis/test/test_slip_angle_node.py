@@ -39,6 +39,7 @@ from piezo_analysis.tire_models import beam_deflection
 from piezo_analysis.trace_bag import read_trace_bag, write_trace_bag
 from piezo_analysis.trace_csv import read_trace_csv, write_trace_csv
 from piezo_analysis.voltage_stream import VoltageBatch, split_into_batches
+from snowplow_runtime.node_main import CONFIG_EXIT_CODE
 
 PACKAGE = Path(__file__).resolve().parents[1]
 FZ_N = 160.0
@@ -228,10 +229,10 @@ def test_bad_parameters_raise_clear_errors(data, ros, extra, match):
         SlipAngleNode(context=ros[0], parameter_overrides=overrides(data, **extra))
 
 
-def test_main_exits_2_with_a_fatal_message(capfd):
+def test_main_exits_with_a_fatal_message(capfd):
     with pytest.raises(SystemExit) as exit_info:
         main(['--ros-args', '-p', 'reference_csv:=/nonexistent/zero.csv'])
-    assert exit_info.value.code == 2
+    assert exit_info.value.code == CONFIG_EXIT_CODE != 0
     err = capfd.readouterr().err
     assert 'FATAL' in err and 'reference_csv /nonexistent/zero.csv' in err
     assert 'Traceback' not in err

@@ -9,6 +9,7 @@ roadwatch_node:
     stale_timeout_s: 3.0        # s; an older reading is invalid and NaN is published
     poll_period_s: 0.05         # s between non-blocking reads
     diagnostics_period_s: 1.0   # s between /diagnostics reports
+    rejected_window_s: 5.0      # s; /diagnostics warns while a frame was rejected this recently
     frame_id: roadwatch
     layout:                     # default frame: $AAAAPPPP*CC\r\n
       start_marker: "$"

@@ -5,7 +5,8 @@ decoder (layout from the `layout.*` parameters) and publishes both temperatures 
 `sensor_msgs/Temperature` in °C. A reading older than `stale_timeout_s` is invalid: the
 node then publishes NaN temperatures once per diagnostics period, so a consumer cannot
 mistake the last good value for a current one. Bad frames, silence and port loss are
-counted in `/diagnostics`; a vanished port (USB unplugged) is re-opened with backoff.
+counted in `/diagnostics` (a warning while frames were rejected in the last
+`rejected_window_s`); a vanished port (USB unplugged) is re-opened with backoff.
 """
 
 from __future__ import annotations
@@ -14,10 +15,7 @@ from dataclasses import asdict
 import math
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Temperature
@@ -26,7 +24,9 @@ from roadwatch_driver.errors import RoadWatchError, SerialLinkError
 from roadwatch_driver.frame_decoder import FrameDecoder, Reading
 from roadwatch_driver.frame_layout import DEFAULT_LAYOUT, FrameLayout
 from roadwatch_driver.serial_link import SerialLink, SerialLinkConfig
-from roadwatch_driver.staleness import FreshnessTracker
+from roadwatch_driver.staleness import FreshnessTracker, RecentGrowth
+from snowplow_runtime.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
+from snowplow_runtime.node_main import run_node
 
 LAYOUT_PREFIX = 'layout'
 
@@ -46,6 +46,9 @@ class RoadWatchNode(Node):
         self.declare_parameter('poll_period_s', 0.05, ParameterDescriptor(
             description='s between non-blocking reads of the port', read_only=True))
         self.declare_parameter('diagnostics_period_s', 1.0, read_only)
+        self.declare_parameter('rejected_window_s', 5.0, ParameterDescriptor(
+            description='s; /diagnostics warns while a frame was rejected this recently',
+            read_only=True))
         self.declare_parameter('frame_id', 'roadwatch', read_only)
         for name, value in DEFAULT_LAYOUT.to_parameters().items():
             self.declare_parameter(f'{LAYOUT_PREFIX}.{name}', value, read_only)
@@ -60,6 +63,7 @@ class RoadWatchNode(Node):
         self._link = SerialLink(link_config)
         self._decoder = FrameDecoder(self._layout)
         self._freshness = FreshnessTracker(self.get_parameter('stale_timeout_s').value)
+        self._rejected = RecentGrowth(self.get_parameter('rejected_window_s').value)
         self._frame_id = self.get_parameter('frame_id').value
         self._last: Reading | None = None
         self._started = time.monotonic()
@@ -69,7 +73,7 @@ class RoadWatchNode(Node):
             Temperature, 'roadwatch/air_temperature', qos_profile_sensor_data)
         self._pavement_pub = self.create_publisher(
             Temperature, 'roadwatch/pavement_temperature', qos_profile_sensor_data)
-        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._diagnostics = DiagnosticsPublisher(self)
         self.create_timer(self.get_parameter('poll_period_s').value, self._poll)
         self.create_timer(self.get_parameter('diagnostics_period_s').value, self._report)
 
@@ -107,28 +111,26 @@ class RoadWatchNode(Node):
         if not fresh:
             self._publish(math.nan, math.nan)  # the last reading is no longer valid
         silence = self._freshness.silence_s(now)
+        rejected = self._rejected.update(now, self._decoder.counters.frames_rejected)
         if not self._link.connected:
-            level, message = DiagnosticStatus.ERROR, self._link.last_error or 'port closed'
+            level, message = ERROR, self._link.last_error or 'port closed'
         elif not fresh:
             since = silence if math.isfinite(silence) else now - self._started
-            level, message = DiagnosticStatus.ERROR, f'no valid frame for {since:.1f} s'
-        elif self._decoder.counters.frames_rejected:
-            level, message = DiagnosticStatus.WARN, 'receiving, some frames rejected'
+            level, message = ERROR, f'no valid frame for {since:.1f} s'
+        elif rejected:
+            level = WARN
+            message = (f'receiving, {rejected} frame(s) rejected in the last '
+                       f'{self._rejected.window_s:g} s')
         else:
-            level, message = DiagnosticStatus.OK, 'receiving'
+            level, message = OK, 'receiving'
         values = {**asdict(self._decoder.counters), **asdict(self._link.counters),
                   'frames_rejected': self._decoder.counters.frames_rejected,
                   'silence_s': f'{silence:.3f}', 'reading_valid': fresh}
         if self._last is not None:
             values['air_temperature_c'] = f'{self._last.air_temperature_c:.2f}'
             values['pavement_temperature_c'] = f'{self._last.pavement_temperature_c:.2f}'
-        status = DiagnosticStatus(
-            level=level, name=f'{self.get_name()}: RoadWatch temperature sensor',
-            message=message, hardware_id=self._port,
-            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self._diag_pub.publish(array)
+        self._diagnostics.publish(self._diagnostics.status(
+            'RoadWatch temperature sensor', level, message, self._port, values))
 
     def _log_link_error(self, error: str) -> None:
         self._reported_error = error
@@ -140,20 +142,7 @@ class RoadWatchNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = RoadWatchNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RoadWatchError as error:  # a bad layout or setting: say which, no traceback
-        rclpy.logging.get_logger('roadwatch_node').fatal(str(error))
-        raise SystemExit(2) from None
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(RoadWatchNode, 'roadwatch_node', (RoadWatchError,), args)
 
 
 if __name__ == '__main__':

@@ -2,8 +2,11 @@
 
 The applicator decision of report §3.2 must not act on a pavement temperature that has
 stopped arriving; a reading older than ``timeout_s`` is invalid.
+A counter of bad frames, which only grows, is reported by how much it grew recently
+(``RecentGrowth``), so a burst of corrupt frames shows and then clears.
 """
 
+from collections import deque
 import math
 
 from .errors import ConfigError
@@ -47,3 +50,25 @@ class FreshnessTracker:
     def is_fresh(self, now_s: float) -> bool:
         """True if a reading arrived no more than ``timeout_s`` before ``now_s``."""
         return self.silence_s(now_s) <= self.timeout_s
+
+
+class RecentGrowth:
+    """How much a cumulative counter grew over the last ``window_s`` seconds."""
+
+    def __init__(self, window_s: float) -> None:
+        if not window_s > 0.0:
+            raise ConfigError(f"window_s must be > 0, got {window_s!r}")
+        self.window_s = float(window_s)
+        self._samples: deque[tuple[float, int]] = deque()
+
+    def update(self, now_s: float, total: int) -> int:
+        """Record the counter's ``total`` at ``now_s``; its growth within the window.
+
+        The baseline is the newest sample at or before the window's start, so growth
+        between two samples is counted until the later one leaves the window.
+        """
+        self._samples.append((now_s, total))
+        start = now_s - self.window_s
+        while len(self._samples) > 1 and self._samples[1][0] <= start:
+            self._samples.popleft()
+        return total - self._samples[0][1]

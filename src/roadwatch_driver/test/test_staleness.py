@@ -5,7 +5,7 @@ import math
 import pytest
 
 from roadwatch_driver.errors import ConfigError
-from roadwatch_driver.staleness import FreshnessTracker
+from roadwatch_driver.staleness import FreshnessTracker, RecentGrowth
 
 
 def test_never_received_is_stale_with_infinite_silence() -> None:
@@ -40,3 +40,14 @@ def test_out_of_order_stamps_and_clock_before_last() -> None:
 def test_invalid_timeout(timeout_s: float) -> None:
     with pytest.raises(ConfigError, match='timeout_s'):
         FreshnessTracker(timeout_s=timeout_s)
+
+
+def test_recent_growth_counts_a_burst_until_it_leaves_the_window():
+    growth = RecentGrowth(5.0)
+    assert growth.update(0.0, 0) == 0
+    assert growth.update(1.0, 3) == 3
+    assert growth.update(4.0, 4) == 4
+    assert growth.update(6.0, 4) == 1  # the 0 -> 3 step at 1 s has left the window
+    assert growth.update(9.5, 4) == 0
+    with pytest.raises(ConfigError):
+        RecentGrowth(0.0)
