@@ -6,15 +6,14 @@ import subprocess
 import sys
 
 from msg_samples import MESSAGE_TYPES, as_plain, sample
-from node_processes import interrupt
+from node_processes import NodeProcess, interrupt
 
 PEER = Path(__file__).with_name('msg_peer.py')
 
 
 def test_each_message_round_trips_between_processes(tmp_path):
     out = tmp_path / 'received.json'
-    publisher = subprocess.Popen([sys.executable, str(PEER), 'publish'],
-                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    publisher = NodeProcess([sys.executable, str(PEER), 'publish'], capture=True)
     try:
         receiver = subprocess.run([sys.executable, str(PEER), 'receive', str(out)],
                                   capture_output=True, text=True, timeout=60)
