@@ -42,13 +42,19 @@ def test_the_replay_matches_the_golden_metrics(bag):
                        f'{bag.name}`:\n' + '\n'.join(found))
 
 
+ALARM_THRESHOLD = {'lrt': 'threshold', 'cusum': 'cusum_threshold',
+                   'weighted_cusum': 'weighted_threshold'}
+"""The change detector's alarm threshold, per method (config/friction.yaml)."""
+
+
 def test_a_doubled_detector_threshold_fails_on_the_decision_transitions():
     bag = bag_named('skid_pad_50mph')
-    threshold = 2.0 * float(section_defaults('change_detector_node')['threshold'])
-    found = differences(replay(bag.path, {'change_detector_node': {'threshold': threshold}}),
-                        bag.name)
+    defaults = section_defaults('change_detector_node')
+    key = ALARM_THRESHOLD[defaults['method']]
+    threshold = 2.0 * float(defaults[key])
+    found = differences(replay(bag.path, {'change_detector_node': {key: threshold}}), bag.name)
     report = '\n'.join(found)
     assert any(line.startswith('decisions:') for line in found), report
     assert not any(line.startswith('mu_segments:') for line in found), \
         f'the threshold of the detector must not change the estimated mu:\n{report}'
-    print(f'threshold {threshold:g}:\n{report}')
+    print(f'{key} {threshold:g}:\n{report}')

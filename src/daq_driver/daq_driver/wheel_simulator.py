@@ -10,8 +10,14 @@ the package README):
 2. Wheel vertical dynamics: a lightly damped mass on the tyre spring, pushed down by the
    constant-pressure pneumatic dashpot (no stiffness: the low-impedance node of §1.3.2),
    resonating at ~15 Hz, so the force noise sits at 10–20 Hz (Fig. 1.4).
-3. Normal force F_N = F_N0 + tyre force + slow truck-body modulation (< 1 Hz), never
-   below zero (contact loss when the wheel bounces).
+3. Normal force F_N = F_N0 + tyre force + truck-body term, never below zero (contact
+   loss when the wheel bounces). The dashpot holds a constant pressure and has no
+   stiffness (section 1.2.2), so the slow (< 1 Hz) heave z_b of the truck body at the
+   arm pivot reaches the tyre only through the dashpot's velocity damping and the arm's
+   inertia: F_body = -(c dz_b/dt + m_arm d2z_b/dt2), a few per cent of F_N0. The
+   large slow oscillations of the mean (Fig. 1.3, 1.6) come from the loosening of the
+   contact as the wheel's vibration waxes and wanes over rough and smooth stretches
+   (item 1), with the variance in opposite phase (eq. 1.5-1.7).
 4. Lateral force at the ~5 deg slip angle, eq. 1.1: the sliding limit mu g(F_N) (g: mildly
    concave load sensitivity, g(F_N0) = F_N0) follows the load at once, but the lateral
    tyre deflection rebuilds over the relaxation length after an unloading, so
@@ -72,8 +78,9 @@ class WheelParameters:
     slip_sensitivity: float = 0.5
     wheel_lever_m: float = 4.0
     max_relative_slip_change: float = 0.9
-    body_force_fraction: float = 0.1
+    body_heave_velocity_std_mps: float = 0.05
     body_band_hz: tuple[float, float] = (0.2, 0.9)
+    arm_inertia_mass_kg: float = 18.0
     reference_speed_mps: float = mph_to_mps(30.0)
     reference_roughness_gd_m3: float = ROUGHNESS_LEVELS_M3["average"]
     roughness_patch_length_m: float = 10.0
@@ -134,6 +141,11 @@ class _Filter:
         self._b = np.asarray(b, dtype=float) / gain
         self._a = np.asarray(a, dtype=float)
         self._zi: np.ndarray | None = None if settled else np.zeros(len(self._a) - 1)
+
+    def differentiated(self, fs: float) -> _Filter:
+        """A fresh filter giving the time derivative (backward difference) of this
+        filter's output for the same input."""
+        return _Filter(np.convolve(self._b, [fs, -fs]), np.append(self._a, 0.0))
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         if self._zi is None:
@@ -264,7 +276,10 @@ class WheelSimulator:
         # road velocity -> dynamic normal force k (m s + c) / D(s); -> wheel accel k s / D(s)
         self._normal_force = _Filter(*bilinear([k * m, k * c], denominator, fs))
         self._wheel_accel = _Filter(*bilinear([k, 0.0], denominator, fs))
+        # truck-body heave velocity at the arm pivot (band-limited) and its derivative
         self._body = _unit_variance_band(p.body_band_hz, fs)
+        self._body_rate = self._body.differentiated(fs)
+        self._dashpot_damping = c
         self._sway = _unit_variance_band(p.body_sway_band_hz, fs)
         self._vibration = _unit_variance_band(p.accel_vibration_band_hz, fs)
         tau = 1.0 / (2.0 * math.pi * p.accel_bandwidth_hz)
@@ -329,8 +344,9 @@ class WheelSimulator:
             + v * bump_slope(x, sc.bumps)
         )
         wheel_accel = self._wheel_accel(road_velocity)
-        body_force = (sc.normal_force_n * p.body_force_fraction * excitation
-                      * self._body(self._normals("body", n)))
+        body_noise = p.body_heave_velocity_std_mps * excitation * self._normals("body", n)
+        body_force = -(self._dashpot_damping * self._body(body_noise)
+                       + p.arm_inertia_mass_kg * self._body_rate(body_noise))
         normal_force = np.maximum(
             sc.normal_force_n + self._normal_force(road_velocity) + body_force, 0.0)
         path_curvature = curve_curvature(x, sc.curves)

@@ -8,8 +8,12 @@ Measures (report sections in brackets):
    a dry-asphalt force signal (Fig. 1.9), with a plot like Fig. 1.9;
 3. ``delay``: decision delay of the full pipeline on the threshold-crossing transitions
    (skid pad dry -> wet/soft-ice mix -> ice, dry -> packed snow, wet -> slush) at 10-50
-   mph: from the sample where the wheel reaches the midpoint of the transition zone in
-   which the true mu crosses ``mu_threshold`` to the sample where low_friction turns 1;
+   mph: from the sample where the wheel reaches the midpoint of the transition zone to
+   the sample where low_friction turns 1. The zone is the whole transition from the last
+   surface at or above ``LOW_FRICTION_MU`` to the route's final surface (the skid pad's
+   dry -> ice transition runs through the wet asphalt / soft ice mix, section 2.3.2);
+   the delay from the midpoint of the single blend in which the true mu crosses
+   ``LOW_FRICTION_MU`` (the stricter reading) is printed too;
 4. ``false``: false low-friction decisions per hour of dry driving (long_dry_drive: rough
    patches, bumps, lane changes, curves, slow-downs) at 10-50 mph, and spurious
    toggling on ice with steering (icy_road_steering);
@@ -121,6 +125,7 @@ def run_pipeline(config: PipelineConfig, sim: SimBatch, batch: int = BATCH):
         low=np.concatenate([p.low_friction for p in parts]),
         valid=np.concatenate([p.valid for p in parts]),
         filtered=np.concatenate([p.filtered_force_n for p in parts]),
+        mu_sigma=np.concatenate([p.mu_sigma for p in parts]),
         events=[e for p in parts for e in p.events],
     )
 
@@ -131,6 +136,7 @@ class _Joined:
     low: np.ndarray
     valid: np.ndarray
     filtered: np.ndarray
+    mu_sigma: np.ndarray
     events: list = field(default_factory=list)
 
 
@@ -146,12 +152,21 @@ def falling_edges(low: np.ndarray) -> np.ndarray:
 
 
 def crossing_zone(sc: Scenario, threshold: float) -> tuple[float, float]:
-    """(start, end) [m] of the surface transition in which the true mu falls below
-    ``threshold`` (first such transition)."""
+    """(start, end) [m] of the surface blend in which the true mu falls below
+    ``threshold`` (first such blend)."""
     for prev, seg in zip(sc.surfaces, sc.surfaces[1:], strict=False):
         if prev.mu >= threshold > seg.mu:
             return seg.start_m, seg.start_m + seg.transition_m
     raise ValueError(f'{sc.name}: no transition crosses mu = {threshold}')
+
+
+def transition_zone(sc: Scenario, threshold: float) -> tuple[float, float]:
+    """(start, end) [m] of the whole transition from the last surface at or above
+    ``threshold`` to the route's final surface (skid pad: dry asphalt -> wet asphalt /
+    soft ice mix -> ice, section 2.3.2)."""
+    start, _ = crossing_zone(sc, threshold)
+    last = sc.surfaces[-1]
+    return start, last.start_m + last.transition_m
 
 
 def percentile(values: Sequence[float], q: float) -> float:
@@ -406,6 +421,9 @@ def _plot_step(config, sim, size, ratio, outputs, path: Path) -> None:
 @dataclass
 class DelayResult:
     delays: dict[tuple[str, int], list[float]]
+    """From the midpoint of the whole transition zone (``transition_zone``)."""
+    blend_delays: dict[tuple[str, int], list[float]]
+    """From the midpoint of the blend in which the true mu crosses LOW_FRICTION_MU."""
     pre_low: dict[tuple[str, int], int]
     """Runs already low when the wheel entered the zone (a false decision on dry)."""
     steady: list[tuple[str, SimBatch, _Joined]]
@@ -418,52 +436,62 @@ def delay_section(
     fs = config.sample_rate_hz
     threshold = LOW_FRICTION_MU
     delays: dict[tuple[str, int], list[float]] = {}
+    blend_delays: dict[tuple[str, int], list[float]] = {}
     pre_low: dict[tuple[str, int], int] = {}
     steady = []
     for key in transitions:
         base = scenario(TRANSITIONS[key])
-        start_m, end_m = crossing_zone(base, threshold)
+        start_m, end_m = transition_zone(base, threshold)
         middle = 0.5 * (start_m + end_m)
+        blend_middle = 0.5 * sum(crossing_zone(base, threshold))
         for mph in speeds:
             values = []
+            blend_values = []
             early = 0
             for seed in range(seeds):
                 sim = simulate(at_speed(base, mph), seed=1000 * (seed + 1) + 10 * mph + len(key))
                 out = run_pipeline(config, sim)
                 x = sim.position_m
                 k_mid = int(np.searchsorted(x, middle))
+                k_blend = int(np.searchsorted(x, blend_middle))
                 k_start = int(np.searchsorted(x, start_m))
                 if out.low[k_start]:
                     early += 1
                 after = np.flatnonzero(out.low[k_start:])
-                values.append(
-                    (k_start + after[0] - k_mid) / fs * 1000.0 if after.size else np.inf
-                )
+                decided = k_start + after[0] if after.size else None
+                for store, k_ref in ((values, k_mid), (blend_values, k_blend)):
+                    store.append(np.inf if decided is None else (decided - k_ref) / fs * 1000.0)
                 if keep:
                     steady.append((f'transitions ({key})', sim, out))
             delays[(key, mph)] = values
+            blend_delays[(key, mph)] = blend_values
             pre_low[(key, mph)] = early
-    return DelayResult(delays, pre_low, steady)
+    return DelayResult(delays, blend_delays, pre_low, steady)
 
 
 def print_delays(result: DelayResult, seeds: int) -> dict:
     print('\n== 3. Decision delay from the midpoint of the transition zone (ms) ==')
-    print('zone: the surface transition in which the true mu falls below mu_threshold '
-          '(skid pad: dry 0.85 -> wet/soft-ice mix 0.40 over 15 m, then ice; packed snow:')
-    print('0.85 -> 0.35 over 25 m; wet 0.65 -> slush 0.45 over 30 m). Delay = sample where '
-          'low_friction turns 1 minus the sample where the wheel passes the zone midpoint')
-    print(f'(negative = decided before the midpoint); {seeds} seeds per cell; "pre" = runs '
-          'already low on entering the zone (a false decision on the dry part).')
+    print('zone: the whole transition from the last surface with mu >= 0.6 to the final '
+          'surface (skid pad: dry 0.85 -> wet/soft-ice mix 0.40 -> ice 0.15, 330-395 m,')
+    print('midpoint mu 0.40; packed snow: 0.85 -> 0.35 over 400-425 m, midpoint mu 0.60; '
+          'wet 0.65 -> slush 0.45 over 400-430 m). "blend" columns: from the midpoint of')
+    print('the single blend in which the true mu crosses 0.6 (skid pad 330-345 m, midpoint '
+          'mu 0.625; the same zone for the others). Delay = sample where low_friction')
+    print(f'turns 1 minus the sample where the wheel passes the midpoint (negative = before '
+          f'it); {seeds} seeds per cell; "pre" = runs already low on entering the zone.')
     rows = []
     summary = {}
     for (key, mph), values in result.delays.items():
         p95 = percentile(values, 95)
-        summary[(key, mph)] = p95
+        blend = result.blend_delays[(key, mph)]
+        blend_p95 = percentile(blend, 95)
+        summary[(key, mph)] = (p95, blend_p95)
         rows.append(
-            [key, mph, fmt_ms(percentile(values, 50)), fmt_ms(p95),
-             fmt_ms(max(values)), result.pre_low[(key, mph)]]
+            [key, mph, fmt_ms(percentile(values, 50)), fmt_ms(p95), fmt_ms(max(values)),
+             fmt_ms(percentile(blend, 50)), fmt_ms(blend_p95), result.pre_low[(key, mph)]]
         )
-    print(table(['transition', 'mph', 'median', 'p95', 'max', 'pre'], rows))
+    print(table(['transition', 'mph', 'median', 'p95', 'max', 'blend median', 'blend p95',
+                 'pre'], rows))
     return summary
 
 
@@ -572,7 +600,7 @@ def _slice_sim(sim: SimBatch, s: slice) -> SimBatch:
 
 
 def _slice_out(out: _Joined, s: slice) -> _Joined:
-    return _Joined(out.mu[s], out.low[s], out.valid[s], out.filtered[s], [])
+    return _Joined(out.mu[s], out.low[s], out.valid[s], out.filtered[s], out.mu_sigma[s], [])
 
 
 def print_false(result: FalseResult) -> dict:
@@ -625,7 +653,8 @@ def rmse_section(
     print(f'steady = valid, >= {START_S:.0f} s into the run and >= {SETTLE_S:.0f} s after the '
           'last change of the true mu (so transition zones and the settling after them are')
     print('excluded; manoeuvres are not); runs of sections 3-4 (dry drive: first 10 min of '
-          'each). "published" = Estimate.mu (filter node output, detector input);')
+          'each). "published" = Estimate.mu (filter node output; the detector tests '
+          'filtered_force / F_N);')
     print('"detector level" = the change detector\'s reference level (information only).')
     rows = []
     all_err, all_level = [], []
@@ -656,7 +685,8 @@ def _detector_level(config: PipelineConfig, out: _Joined) -> np.ndarray:
         config.detector, config.sample_rate_hz,
         filter_delay_samples(config.filter, config.sample_rate_hz),
     )
-    return detector.process(out.mu, out.valid).level
+    filtered_mu = out.filtered / config.friction.normal_force_n
+    return detector.process(filtered_mu, out.valid, out.mu_sigma).level
 
 
 # --------------------------------------------------------------------------- 6. throughput
@@ -691,7 +721,8 @@ def throughput_section(config: PipelineConfig, params: Path, seconds: float) -> 
         t1 = time.perf_counter()
         estimate = estimation.process(force, sim.vertical_accel_mps2[s], sim.speed_mps[s], flags)
         t2 = time.perf_counter()
-        detection.process(estimate.mu, estimate.valid)
+        detection.process(estimate.filtered_force_n / config.friction.normal_force_n,
+                          estimate.valid, estimate.mu_sigma)
         t3 = time.perf_counter()
         spent[0] += t1 - t0
         spent[1] += t2 - t1
@@ -725,29 +756,34 @@ def throughput_section(config: PipelineConfig, params: Path, seconds: float) -> 
 
 
 def variants(config: PipelineConfig) -> dict[str, PipelineConfig]:
-    """The report's filters and detector, the shipped starting point and the options."""
+    """The report's filters and detector, the previous defaults and the options."""
     f, d, st = config.filter, config.detector, config.steering
-    report_detector = replace(d, method='lrt', threshold=30.0, test_window_s=0.25)
-    report_steering = replace(st, scale_time_constant_s=120.0, scale_prior_accel_std_mps2=0.3)
+    lrt = replace(d, method='lrt')
+    report_detector = replace(lrt, threshold=30.0, test_window_s=0.25)
+    no_gate = replace(config, steering=replace(st, gate_fraction=0.0),
+                      validity=replace(config.validity, window_s=0.5, min_coverage=0.5))
     return {
         'default': config,
-        'as shipped before (biased_qmf, LRT 0.25 s / 30)': replace(
-            config, filter=replace(f, filter_type='biased_qmf'), detector=report_detector,
-            steering=report_steering,
+        'previous default (gamma 0.8, LRT 0.75 s / 45, no gate)': replace(
+            no_gate, filter=replace(f, fused=replace(f.fused, variance_gain=0.8)),
+            detector=lrt,
         ),
         'filter biased_qmf': replace(config, filter=replace(f, filter_type='biased_qmf')),
         'filter accel_aided': replace(config, filter=replace(f, filter_type='accel_aided')),
         'filter hann_mean': replace(config, filter=replace(f, filter_type='hann_mean')),
         'filter butterworth 1 Hz': replace(config, filter=replace(f, filter_type='butterworth')),
-        'detector cusum': replace(config, detector=replace(d, method='cusum')),
-        'detector LRT 0.25 s / 30 (fast)': replace(config, detector=report_detector),
-        'detector LRT 0.5 s / 45': replace(config, detector=replace(d, test_window_s=0.5)),
-        'detector LRT 1.0 s / 45': replace(config, detector=replace(d, test_window_s=1.0)),
-        'fused 0.1 s + LRT 0.6 s / 45': replace(
-            config, filter=replace(f, fused=replace(f.fused, window_s=0.1)),
-            detector=replace(d, test_window_s=0.6),
+        'fused gamma 0.8, enter 0.62': replace(
+            config, filter=replace(f, fused=replace(f.fused, variance_gain=0.8)),
+            detector=replace(d, weighted_enter_margin=0.02),
         ),
-        'steering 120 s / 0.3 m/s^2': replace(config, steering=report_steering),
+        'weighted enter 0.62': replace(config, detector=replace(d, weighted_enter_margin=0.02)),
+        'weighted enter 0.66': replace(config, detector=replace(d, weighted_enter_margin=0.06)),
+        'weighted threshold 6': replace(config, detector=replace(d, weighted_threshold=6.0)),
+        'weighted threshold 16': replace(config, detector=replace(d, weighted_threshold=16.0)),
+        'no steering gate': no_gate,
+        'detector LRT 0.75 s / 45': replace(config, detector=lrt),
+        'detector LRT 0.25 s / 30 (report-like)': replace(config, detector=report_detector),
+        'detector cusum': replace(config, detector=replace(d, method='cusum')),
     }
 
 
@@ -837,17 +873,19 @@ def _print_targets(summary: dict) -> None:
     print('\n== Targets (defaults of config/friction.yaml) ==')
     rows = []
     if 'delay' in summary:
-        cells = {k: v for k, v in summary['delay'].items()
-                 if k[0] in TARGET_TRANSITIONS and k[1] in TARGET_SPEEDS_MPH}
-        worst_key = max(cells, key=cells.get)
-        worst = cells[worst_key]
-        rows.append(['delay p95 <= 150 ms (20-50 mph, skid pad & packed snow)',
-                     f'worst {fmt_ms(worst)} ms ({worst_key[0]} {worst_key[1]} mph)',
-                     status(worst <= TARGETS['delay_p95_ms'])])
-        for key in TARGET_TRANSITIONS:
-            rows.append([f'  {key} p95 by speed',
-                         ' '.join(f'{m}:{fmt_ms(cells[(key, m)])}' for m in TARGET_SPEEDS_MPH),
-                         ''])
+        for which, label in ((0, 'zone midpoint'), (1, 'blend midpoint')):
+            cells = {k: v[which] for k, v in summary['delay'].items()
+                     if k[0] in TARGET_TRANSITIONS and k[1] in TARGET_SPEEDS_MPH}
+            worst_key = max(cells, key=cells.get)
+            worst = cells[worst_key]
+            rows.append([f'delay p95 <= 150 ms from the {label} (20-50 mph, skid pad & '
+                         'packed snow)',
+                         f'worst {fmt_ms(worst)} ms ({worst_key[0]} {worst_key[1]} mph)',
+                         status(worst <= TARGETS['delay_p95_ms'])])
+            for key in TARGET_TRANSITIONS:
+                rows.append([f'  {key} p95 by speed',
+                             ' '.join(f'{m}:{fmt_ms(cells[(key, m)])}'
+                                      for m in TARGET_SPEEDS_MPH), ''])
     if 'false' in summary:
         f = summary['false']
         rows.append(['zero false low decisions, dry 10-50 mph',

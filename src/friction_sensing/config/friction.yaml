@@ -37,7 +37,7 @@ filter_node:
       accel_mean_time_constant_s: 10.0  # [s] long-run accel mean removed (gravity, offset)
     fused:                            # Hann mean + QMF variance term (eq. 1.5, fused.py)
       window_s: 0.15                  # [s] Hann window of the mean and variance
-      variance_gain: 0.8              # [-] gamma: y = m + gamma (v_ref / v) (s^2 - s_n^2) / m
+      variance_gain: 1.0              # [-] gamma: y = m + gamma (v_ref / v) (s^2 - s_n^2) / m
       reference_speed_mps: 13.4       # [m/s] v_ref (30 mph) at which gamma applies
       min_speed_mps: 2.0              # [m/s] speeds below count as this in v_ref / v
       noise_variance_n2: 225.0        # [N^2] load-cell noise variance s_n^2 (15 N rms)
@@ -45,10 +45,13 @@ filter_node:
     friction:                         # mu = F_lat / F_N (eq. 1.1)
       normal_force_n: 1500.0          # [N] normal force of the pneumatic dashpot (1.2.2)
       sigma_window_s: 0.5             # [s] window of the standard error of mu
+      smoothing_time_constant_s: 0.5  # [s] exponential mean of the published mu (0 = none;
+                                      #     the detector tests the unsmoothed filtered mu)
     validity:                         # when the estimate is published as valid
       min_speed_mps: 2.0              # [m/s] below this speed mu is not valid
-      window_s: 0.5                   # [s] window for the share of good force samples
-      min_coverage: 0.5               # [-] minimum share of good force samples
+      window_s: 0.2                   # [s] window for the share of good force samples
+      min_coverage: 0.95              # [-] minimum share of good force samples (a window
+                                      #     cut by the steering gate is not valid)
     low_speed_smoothing:              # mu averaged over road distance at low speed
       distance_m: 22.0                # [m] EWMA time constant distance / v below ...
       below_speed_mps: 6.0            # [m/s] ... this speed (13 mph; targets are 20-50
@@ -70,21 +73,38 @@ steering_compensation_node:
                                       #     speed changes, the scale goes as 1/v^2)
     scale_prior_accel_std_mps2: 0.05  # [m/s^2] accel spread below which scale stays initial
     update_period_s: 0.02             # [s] lag/scale update period (section 1.4.3 allows)
+    gate_fraction: 0.1                # [-] force not good while |correction| > this share of
+                                      #     the force level (strong steering transient; the
+                                      #     accelerometer lags the slip angle, section 2.2)
+    gate_level_time_constant_s: 5.0   # [s] exponential mean giving that force level
+    gate_hold_s: 0.25                 # [s] the gate stays closed this long after
 
 change_detector_node:
   ros__parameters:                    # change detection (section 1.4.5)
-    method: lrt                       # [-] lrt (eq. 1.12-1.13) | cusum
-    variance_mode: reference          # [-] reference: test the level; window: level+spread
-    threshold: 45.0                   # [-] likelihood-ratio threshold on Lambda (eq. 1.13)
-    test_window_s: 0.75               # [s] recent window of the MLE theta (eq. 1.13); also the
-                                      #     level decided on after a change (benchmark: zero
-                                      #     false decisions at 20-50 mph, README.md)
+    method: weighted_cusum            # [-] lrt (eq. 1.12-1.13) | cusum | weighted_cusum
+                                      #     (variance-weighted CUSUM of the eq. 1.12
+                                      #     likelihood ratio on filtered_force / F_N; ~350 ms
+                                      #     faster than lrt at the same false-decision rate
+                                      #     in the benchmark, README.md)
+    variance_mode: reference          # [-] lrt: reference tests the level; window: +spread
+    threshold: 45.0                   # [-] lrt: threshold on Lambda (eq. 1.13)
+    test_window_s: 0.75               # [s] lrt/cusum: recent window of the MLE theta
+                                      #     (eq. 1.13); also the level decided on after a change
     reference_time_constant_s: 5.0    # [s] forgetting time of the reference theta_r
     min_reference_s: 1.0              # [s] reference length needed before a change fires
     decorrelation_s: 0.05             # [s] spacing of effectively independent samples
     min_sigma: 0.02                   # [-] floor of the standard deviation of mu
     cusum_drift: 0.5                  # [sigma] CUSUM allowance per sample (method cusum)
     cusum_threshold: 10.0             # [-] CUSUM alarm level (method cusum)
-    mu_threshold: 0.6                 # [-] enter low friction below this level
-    mu_threshold_off: 0.65            # [-] leave low friction above this level (hysteresis)
+    mu_threshold: 0.6                 # [-] lrt/cusum: enter low friction below this level
+    mu_threshold_off: 0.65            # [-] lrt/cusum: leave low friction above (hysteresis)
     min_dwell_s: 1.0                  # [s] minimum time between decision switches
+    weighted_enter_margin: 0.04       # [-] weighted_cusum: entering test midpoint m =
+                                      #     mu_threshold + this (mu = m + span/2 against
+                                      #     m - span/2: 0.64 tests 0.74 against 0.54)
+    weighted_exit_margin: 0.03        # [-] weighted_cusum: leaving test midpoint =
+                                      #     mu_threshold_off + this
+    weighted_span: 0.2                # [-] weighted_cusum: distance of the two hypotheses
+    weighted_threshold: 10.0          # [-] weighted_cusum: alarm level of the CUSUM
+    mu_sigma_gain: 2.1                # [-] weighted_cusum: noise of the filtered mu per unit
+                                      #     of its standard error mu_sigma (filter_node)

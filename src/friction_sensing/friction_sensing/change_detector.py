@@ -17,6 +17,22 @@ CUSUM (``method = "cusum"``): two-sided cumulative sums of
 (+-(y - mu_r) / sigma_r - ``cusum_drift``) per independent sample, reset at zero; a change
 is declared when one exceeds ``cusum_threshold``.
 
+Variance-weighted CUSUM (``method = "weighted_cusum"``): a sequential probability ratio
+test of mu_0 = m + span / 2 against mu_1 = m - span / 2 (Gaussian, eq. 1.12) on every
+sample, with the sample's own noise variance s_k^2 = (``mu_sigma_gain`` mu_sigma_k)^2
+(mu_sigma: the estimate's standard error, floored at ``min_sigma``). The log-likelihood
+ratio of one sample is span (m - y_k) / s_k^2, summed per independent sample (divided by
+``decorrelation_s`` in samples) into the CUSUM g = max(0, g + step) (the running form of
+eq. 1.13), and low friction is entered when g exceeds ``weighted_threshold`` with
+m = ``mu_threshold`` + ``weighted_enter_margin``; once low, the mirrored test with
+m = ``mu_threshold_off`` + ``weighted_exit_margin`` leaves
+it. The weights make the test variance aware: the force noise falls with mu (eq. 1.1),
+so on a real drop the evidence grows quickly, while on a rough stretch, where the mean
+falls because the variance rises (section 1.3.2), the same low reading counts little.
+Both sums restart at every switch; ``min_dwell_s`` holds as for the other methods. The
+level is the exponentially weighted mean (``reference_time_constant_s``) since the last
+switch.
+
 A change fires only once the reference holds ``min_reference_s`` of good samples; then
 the reference restarts with the samples after the detection. The level used for the
 low-friction decision is the reference mean once it is established, before that the
@@ -53,7 +69,7 @@ from friction_sensing.validation import (
     seconds_to_samples,
 )
 
-METHODS = ('lrt', 'cusum')
+METHODS = ('lrt', 'cusum', 'weighted_cusum')
 VARIANCE_MODES = ('reference', 'window')
 MIN_TEST_FILL = 0.5
 """Share of good samples the test window needs before it can fire."""
@@ -63,7 +79,7 @@ MIN_TEST_FILL = 0.5
 class ChangeDetectorConfig:
     """Parameters of the change detector and the low-friction decision."""
 
-    method: str = 'lrt'
+    method: str = 'weighted_cusum'
     variance_mode: str = 'reference'
     threshold: float = 45.0
     test_window_s: float = 0.75
@@ -76,6 +92,11 @@ class ChangeDetectorConfig:
     mu_threshold: float = 0.6
     mu_threshold_off: float = 0.65
     min_dwell_s: float = 1.0
+    weighted_enter_margin: float = 0.04
+    weighted_exit_margin: float = 0.03
+    weighted_span: float = 0.2
+    weighted_threshold: float = 10.0
+    mu_sigma_gain: float = 2.1
 
     def __post_init__(self) -> None:
         require_choice('change_detector.method', self.method, METHODS)
@@ -97,6 +118,30 @@ class ChangeDetectorConfig:
                 f'change_detector.mu_threshold_off = {off} must be >= mu_threshold = {on}'
             )
         require_non_negative('change_detector.min_dwell_s', self.min_dwell_s)
+        require_in_range('change_detector.weighted_enter_margin', self.weighted_enter_margin,
+                         -0.5, 0.5)
+        require_in_range('change_detector.weighted_exit_margin', self.weighted_exit_margin,
+                         -0.5, 0.5)
+        enter, leave = self.weighted_enter_mu, self.weighted_exit_mu
+        if not 0.0 <= enter <= leave <= 1.0:
+            raise ConfigError(
+                f'change_detector: the weighted_cusum levels mu_threshold + '
+                f'weighted_enter_margin = {enter:g} and mu_threshold_off + '
+                f'weighted_exit_margin = {leave:g} must satisfy 0 <= enter <= exit <= 1'
+            )
+        require_positive('change_detector.weighted_span', self.weighted_span)
+        require_positive('change_detector.weighted_threshold', self.weighted_threshold)
+        require_positive('change_detector.mu_sigma_gain', self.mu_sigma_gain)
+
+    @property
+    def weighted_enter_mu(self) -> float:
+        """Midpoint m of the weighted CUSUM's entering test: mu_threshold + margin."""
+        return self.mu_threshold + self.weighted_enter_margin
+
+    @property
+    def weighted_exit_mu(self) -> float:
+        """Midpoint m of its leaving test: mu_threshold_off + margin."""
+        return self.mu_threshold_off + self.weighted_exit_margin
 
 
 @dataclass(frozen=True)
@@ -174,7 +219,11 @@ class ChangeDetector:
             'change_detector.min_dwell_s', config.min_dwell_s, sample_rate_hz, 0
         )
         self._onset_lag = max(0, int(onset_lag_samples))
-        self._threshold = config.threshold if config.method == 'lrt' else config.cusum_threshold
+        self._threshold = {
+            'lrt': config.threshold,
+            'cusum': config.cusum_threshold,
+            'weighted_cusum': config.weighted_threshold,
+        }[config.method]
         self._test = SlidingWindowSum(self._window, 3, 'rect')
         self._delay = DelayLine(self._window, (3,))
         self._reference = ExponentialSum(
@@ -184,19 +233,30 @@ class ChangeDetector:
         self._skip_until = 0
         self._cusum = np.zeros(2)
         self._cusum_zero = np.full(2, -1, dtype=np.int64)
+        self._weighted_sum = 0.0
+        self._weighted_zero = -1
         self._low = False
         self._last_switch: int | None = None
         self._last_level = float('nan')
         self._pending: _Change | None = None
         self._index = 0
 
-    def process(self, mu: np.ndarray, valid: np.ndarray | None = None) -> DetectorOutput:
-        """Run the detector on one batch of filtered mu; ``valid`` marks usable samples."""
+    def process(
+        self,
+        mu: np.ndarray,
+        valid: np.ndarray | None = None,
+        mu_sigma: np.ndarray | None = None,
+    ) -> DetectorOutput:
+        """Run the detector on one batch of filtered mu; ``valid`` marks usable samples,
+        ``mu_sigma`` (the estimate's standard error) weights the ``weighted_cusum``."""
         y = as_batch('mu', mu)
         n = y.shape[0]
         v = good_samples(y, valid)
         yv = np.where(v, y, 0.0)
         channels = np.stack((v.astype(np.float64), yv, yv * yv))
+        if self._config.method == 'weighted_cusum':
+            sigma = None if mu_sigma is None else as_batch('mu_sigma', mu_sigma, n)
+            return self._process_weighted(y, v, channels, sigma)
         test = self._test.process(channels)
         delayed = self._delay.process(channels, (self._window,))[0]
         count = test[0]
@@ -223,6 +283,66 @@ class ChangeDetector:
             self._cusum_zero = np.full(2, self._index + k, dtype=np.int64)
             pos = k + 1
         low, switches = self._decide(level, v)
+        events = self._events(changes, switches, low, level, v)
+        self._index += n
+        return DetectorOutput(low, statistic, level, events)
+
+    def _process_weighted(
+        self, y: np.ndarray, v: np.ndarray, channels: np.ndarray, mu_sigma: np.ndarray | None
+    ) -> DetectorOutput:
+        """Variance-weighted CUSUM decision (module docstring) on one batch."""
+        cfg = self._config
+        n = y.shape[0]
+        sigma = np.full(n, cfg.min_sigma)
+        if mu_sigma is not None:
+            finite = np.isfinite(mu_sigma)
+            sigma = np.maximum(np.where(finite, cfg.mu_sigma_gain * mu_sigma, np.inf), sigma)
+        weight = np.where(v, cfg.weighted_span / (sigma**2 * self._decorrelation), 0.0)
+        deviation = np.where(v, y, 0.0)
+        steps = {
+            False: weight * (cfg.weighted_enter_mu - deviation),
+            True: weight * (deviation - cfg.weighted_exit_mu),
+        }
+        time = self._index + np.arange(n)
+        low = np.empty(n, dtype=bool)
+        statistic = np.zeros(n)
+        level = np.full(n, np.nan)
+        changes: list[_Change] = []
+        switches: list[int] = []
+        pos = 0
+        switched = False  # the sample at pos is the one that has just switched
+        while pos < n:
+            totals = self._weighted_sum + np.cumsum(steps[self._low][pos:])
+            g = totals - np.minimum(np.minimum.accumulate(totals), 0.0)
+            zeros = np.where(g <= 0.0, time[pos:], -1)
+            zeros = np.maximum(np.maximum.accumulate(zeros), self._weighted_zero)
+            fire = (g > cfg.weighted_threshold) & v[pos:]
+            fire[0] &= not switched
+            if self._last_switch is not None:
+                fire &= time[pos:] - self._last_switch >= self._dwell
+            stop = int(np.argmax(fire)) if fire.any() else n - pos
+            # the level up to the switch is the old surface's; the new one starts with it
+            kept = slice(pos, pos + stop)
+            sums = self._reference.process(channels[:, kept])
+            have = sums[0] > 0.0
+            level[kept] = np.where(have, sums[1] / np.where(have, sums[0], 1.0), np.nan)
+            statistic[kept] = g[:stop]
+            low[kept] = self._low
+            if not fire.any():
+                self._weighted_sum = float(g[-1])
+                self._weighted_zero = int(zeros[-1])
+                break
+            k = pos + stop
+            finite = np.flatnonzero(np.isfinite(level[pos:k]))
+            before = float(level[pos + finite[-1]]) if finite.size else self._last_level
+            changes.append(_Change(int(time[k]), int(zeros[stop]) + 1, before, float(g[stop])))
+            switches.append(k)
+            self._low = not self._low
+            self._last_switch = int(time[k])
+            self._weighted_sum = 0.0
+            self._weighted_zero = int(time[k])
+            self._reference.restart()
+            pos, switched = k, True
         events = self._events(changes, switches, low, level, v)
         self._index += n
         return DetectorOutput(low, statistic, level, events)

@@ -1,10 +1,12 @@
 """Change detector node (report §1.4.5): road-surface changes and the low-friction call.
 
 Subscribes to `friction/estimate`, runs the likelihood-ratio test of eq. 1.12–1.13 (or
-the configured variant) on μ in `DetectionStage`, and publishes a `SurfaceChangeEvent`
-on `friction/surface_event` for every change of the decision, with the sample from which
-it holds and the estimated sample where the wheel crossed the change. Events are
-reliable and transient-local, so a late subscriber still gets the current decision.
+the configured variant) on the filtered μ = filtered_force / normal_force (eq. 1.1; the
+message's `mu` is its smoothed, published form) in `DetectionStage`, and publishes a
+`SurfaceChangeEvent` on `friction/surface_event` for every change of the decision, with
+the sample from which it holds and the estimated sample where the wheel crossed the
+change. Events are reliable and transient-local, so a late subscriber still gets the
+current decision.
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ ESTIMATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 EVENT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
 METHODS = {'lrt': SurfaceChangeEvent.METHOD_LIKELIHOOD_RATIO,
-           'cusum': SurfaceChangeEvent.METHOD_CUSUM}
+           'cusum': SurfaceChangeEvent.METHOD_CUSUM,
+           'weighted_cusum': SurfaceChangeEvent.METHOD_CUSUM}
 
 
 class ChangeDetectorNode(PipelineStageNode):
@@ -45,7 +48,9 @@ class ChangeDetectorNode(PipelineStageNode):
         count = len(msg.mu)
         valid = np.asarray(msg.valid, bool)
         self.track(msg.first_sequence, count, int(np.count_nonzero(~valid)))
-        detection = self.timed(lambda: self.stage.process(np.asarray(msg.mu), valid))
+        detection = self.timed(lambda: self.stage.process(
+            np.asarray(msg.filtered_force) / msg.normal_force, valid,
+            np.asarray(msg.mu_stddev)))
         # stage index -> sequence number, through this batch (the input has no gaps
         # inside a batch; a change found across a gap is placed as if there was none)
         offset = msg.first_sequence - self._processed

@@ -37,7 +37,7 @@ class FusedConfig:
     """Parameters of the fused filter; durations in s, forces in N, speeds in m/s."""
 
     window_s: float = 0.15
-    variance_gain: float = 0.8
+    variance_gain: float = 1.0
     reference_speed_mps: float = 13.4
     min_speed_mps: float = 2.0
     noise_variance_n2: float = 225.0

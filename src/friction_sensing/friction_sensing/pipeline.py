@@ -9,8 +9,10 @@ The pipeline is split into the three stages that the three ROS nodes run:
 - ``SteeringStage`` (steering_compensation_node, section 2.2): lateral force and lateral
   acceleration -> compensated force, flags | FLAG_UNCOMPENSATED;
 - ``EstimationStage`` (filter_node, section 1.4, eq. 1.1-1.11): compensated force,
-  vertical acceleration, speed -> filtered force, mu, its standard error and validity;
-- ``DetectionStage`` (change_detector_node, section 1.4.5, eq. 1.12-1.13): mu, validity
+  vertical acceleration, speed -> filtered force, published (smoothed) mu, its standard
+  error and validity;
+- ``DetectionStage`` (change_detector_node, section 1.4.5, eq. 1.12-1.13): the filtered
+  mu = filtered force / F_N (eq. 1.1, not the smoothed mu), validity, standard error
   -> low-friction decision, test statistic and decision-change events.
 
 ``FrictionPipeline`` is exactly these three in sequence, so an offline run equals the
@@ -92,7 +94,9 @@ class Estimate:
     """Per-sample output of ``EstimationStage`` (one FrictionEstimate message)."""
 
     filtered_force_n: np.ndarray
+    """Force filter output (distance-averaged at low speed); / F_N is the detector input."""
     mu: np.ndarray
+    """Published mu: exponential mean of filtered_force_n / F_N (friction.py)."""
     mu_sigma: np.ndarray
     valid: np.ndarray
     """bool: the estimate is usable (speed and share of good force samples)."""
@@ -244,14 +248,16 @@ class EstimationStage:
         accel_good = good_samples(vertical, channels_ok)
         speed_good = good_samples(speed, channels_ok)
         held_speed = self._speed_hold.process(speed, speed_good)
-        filtered = self._filter(force, force_good, vertical, accel_good, held_speed)
+        filtered = self._low_speed.process(
+            self._filter(force, force_good, vertical, accel_good, held_speed),
+            held_speed, force_good,
+        )
         friction = self._friction.process(filtered, force, force_good)
         validity = self.config.validity
         good_count = self._coverage.process(force_good[None, :].astype(np.float64))[0]
         moving = speed_good & (speed >= validity.min_speed_mps)
         valid = moving & (good_count >= validity.min_coverage * self._coverage.window - 1e-9)
-        mu = self._low_speed.process(friction.mu, held_speed, force_good)
-        return Estimate(filtered, mu, friction.mu_sigma, valid)
+        return Estimate(filtered, friction.mu, friction.mu_sigma, valid)
 
 
 class DetectionStage:
@@ -267,9 +273,11 @@ class DetectionStage:
             config.detector, fs, onset_lag_samples=filter_delay_samples(config.filter, fs)
         )
 
-    def process(self, mu: np.ndarray, valid: np.ndarray | None) -> Detection:
-        """Run the detector on one batch of mu with its validity."""
-        out = self._detector.process(mu, valid)
+    def process(
+        self, mu: np.ndarray, valid: np.ndarray | None, mu_sigma: np.ndarray | None = None
+    ) -> Detection:
+        """Run the detector on one batch of mu with its validity and standard error."""
+        out = self._detector.process(mu, valid, mu_sigma)
         return Detection(out.low_friction.astype(np.uint8), out.statistic, out.events)
 
 
@@ -294,7 +302,10 @@ class FrictionPipeline:
         """Process one batch of equally long per-sample arrays."""
         force, bits = self.steering.process(lateral_force_n, lateral_accel_mps2, flags)
         estimate = self.estimation.process(force, vertical_accel_mps2, speed_mps, bits)
-        detection = self.detection.process(estimate.mu, estimate.valid)
+        detection = self.detection.process(
+            estimate.filtered_force_n / self.config.friction.normal_force_n,
+            estimate.valid, estimate.mu_sigma,
+        )
         return PipelineOutput(
             estimate.filtered_force_n,
             estimate.mu,

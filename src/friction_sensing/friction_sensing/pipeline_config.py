@@ -59,8 +59,8 @@ class ValidityConfig:
     """
 
     min_speed_mps: float = 2.0
-    window_s: float = 0.5
-    min_coverage: float = 0.5
+    window_s: float = 0.2
+    min_coverage: float = 0.95
 
     def __post_init__(self) -> None:
         require_non_negative('validity.min_speed_mps', self.min_speed_mps)

@@ -16,6 +16,14 @@ The lag and the scale are updated every ``update_period_s`` (at absolute sample 
 that are multiples of the period, from co-moments of those samples) and held in
 between, which the report allows (section 1.4.3: the delay may be updated less often).
 
+Manoeuvre gate: the lateral accelerometer reaches the force only through the truck's
+yaw/roll response, so during a strong steering transient the linear compensation leaves
+a residual of the order of the correction's rate times that lag. Where the correction
+s * a exceeds ``gate_fraction`` of the force level (exponential mean over
+``gate_level_time_constant_s``), and for ``gate_hold_s`` after, the samples are returned
+as not good (the filter then holds its estimate; ``gate_fraction = 0`` disables this). The
+correction goes as a_y / v^2 (section 2.2), so the gate opens mainly at low speed.
+
 A positive lag means the acceleration leads the force. Negative lags need future
 acceleration samples: the output is then delayed by D = max(0, -lag_min) samples, and so
 is the returned good mask. Bad force samples are held at the last good value (and stay
@@ -56,6 +64,9 @@ class SteeringCompensationConfig:
     scale_time_constant_s: float = 30.0
     scale_prior_accel_std_mps2: float = 0.05
     update_period_s: float = 0.02
+    gate_fraction: float = 0.1
+    gate_level_time_constant_s: float = 5.0
+    gate_hold_s: float = 0.25
 
     def __post_init__(self) -> None:
         if not isinstance(self.enabled, bool):
@@ -74,6 +85,11 @@ class SteeringCompensationConfig:
             'steering.scale_prior_accel_std_mps2', self.scale_prior_accel_std_mps2
         )
         require_positive('steering.update_period_s', self.update_period_s)
+        require_non_negative('steering.gate_fraction', self.gate_fraction)
+        require_positive(
+            'steering.gate_level_time_constant_s', self.gate_level_time_constant_s
+        )
+        require_non_negative('steering.gate_hold_s', self.gate_hold_s)
 
     def lags_samples(self, sample_rate_hz: float) -> np.ndarray:
         """Candidate lags in samples (rounded, duplicates removed, ascending)."""
@@ -120,6 +136,11 @@ class SteeringCompensator:
         self._lag_hold = LastGoodHold()
         self._scale_hold = LastGoodHold(config.initial_scale_n_per_mps2)
         self._centre: tuple[float, float] | None = None
+        self._level = ExponentialSum(
+            forgetting_factor(config.gate_level_time_constant_s, sample_rate_hz), 2
+        )
+        self._gate_hold = round(config.gate_hold_s * sample_rate_hz)
+        self._last_gated = -(10**18)
         self._index = 0
 
     def process(
@@ -153,10 +174,23 @@ class SteeringCompensator:
         scale = self._scale_hold.process(scale, is_update)
         accel = self._accel_delay.read(accel_lpf, self._taps[lag_index])
         self._accel_delay.store(accel_lpf)
+        correction = scale * accel
+        good = (delayed[2] > 0.5) & ~self._gate(correction, delayed[0], delayed[2])
         self._index += n
-        return SteeringOutput(
-            delayed[0] - scale * accel, delayed[2] > 0.5, self._lags[lag_index], scale
-        )
+        return SteeringOutput(delayed[0] - correction, good, self._lags[lag_index], scale)
+
+    def _gate(self, correction: np.ndarray, raw: np.ndarray, ok: np.ndarray) -> np.ndarray:
+        """Samples inside a strong steering transient (module docstring)."""
+        fraction = self._config.gate_fraction
+        if fraction <= 0.0 or correction.shape[0] == 0:
+            return np.zeros(correction.shape[0], dtype=bool)
+        sums = self._level.process(np.stack((ok, ok * raw)))
+        level = np.abs(sums[1] / np.where(sums[0] > 0.0, sums[0], 1.0))
+        time = self._index + np.arange(correction.shape[0])
+        strong = (np.abs(correction) > fraction * level) & (sums[0] > 0.0)
+        last = np.maximum.accumulate(np.where(strong, time, self._last_gated))
+        self._last_gated = int(last[-1])
+        return time - last <= self._gate_hold
 
     def _update(self, force_lpf: np.ndarray, accel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Lag index and scale at the update samples from the co-moments (eq. 1.9-1.10)."""

@@ -61,7 +61,7 @@ def test_fires_once_on_a_step(method):
 
 def test_onset_is_moved_back_by_the_filter_delay():
     mu = filtered_mu([(0.8, 30.0), (0.3, 30.0)], seed=1)
-    config = ChangeDetectorConfig(**FAST)
+    config = ChangeDetectorConfig(method='lrt', **FAST)
     plain = ChangeDetector(config, FS).process(mu).events[0]
     lagged = ChangeDetector(config, FS, onset_lag_samples=50).process(mu).events[0]
     assert lagged.index == plain.index
@@ -76,7 +76,7 @@ def test_default_detector_decides_a_step_within_a_second():
     assert out.events[0].low_friction
 
 
-@pytest.mark.parametrize('method', ['lrt', 'cusum'])
+@pytest.mark.parametrize('method', ['lrt', 'cusum', 'weighted_cusum'])
 def test_silent_on_stationary_noise(method):
     mu = filtered_mu([(0.8, 600.0)], seed=2)
     out = ChangeDetector(ChangeDetectorConfig(method=method), FS).process(mu)
@@ -86,9 +86,39 @@ def test_silent_on_stationary_noise(method):
 
 def test_lrt_statistic_is_small_on_stationary_noise():
     mu = filtered_mu([(0.8, 600.0)], seed=3)
-    out = ChangeDetector(ChangeDetectorConfig(), FS).process(mu)
+    config = ChangeDetectorConfig(method='lrt')
+    out = ChangeDetector(config, FS).process(mu)
     assert out.events == []
-    assert out.statistic.max() < ChangeDetectorConfig().threshold / 2
+    assert out.statistic.max() < config.threshold / 2
+
+
+def test_weighted_cusum_decides_a_step_and_leaves_it():
+    mu = filtered_mu([(0.8, 20.0), (0.3, 10.0), (0.8, 10.0)], seed=11)
+    sigma = np.full(mu.size, 0.02)
+    out = ChangeDetector(ChangeDetectorConfig(), FS, onset_lag_samples=20).process(
+        mu, None, sigma
+    )
+    assert [e.low_friction for e in out.events] == [True, False]
+    down, up = out.events
+    assert 0 < down.index - 20 * FS <= 0.2 * FS
+    assert abs(down.change_index - 20 * FS) <= 0.15 * FS
+    assert down.method == 'weighted_cusum' and down.statistic > down.threshold
+    assert down.mu_before == pytest.approx(0.8, abs=0.02)
+    assert down.mu_after < 0.6
+    assert 0 < up.index - 30 * FS <= 0.3 * FS
+    assert out.level[-1] == pytest.approx(0.8, abs=0.02)
+
+
+def test_weighted_cusum_discounts_a_dip_where_the_force_is_noisy():
+    # Section 1.3.2: on a rough stretch the mean falls while the variance rises; the same
+    # dip to 0.55 for 0.4 s counts little when the standard error is large.
+    mu = filtered_mu([(0.8, 10.0), (0.55, 0.4), (0.8, 10.0)], seed=12, noise=0.01)
+    quiet = np.full(mu.size, 0.02)
+    rough = quiet.copy()
+    rough[int(9.8 * FS) : int(10.8 * FS)] = 0.08
+    config = ChangeDetectorConfig()
+    assert ChangeDetector(config, FS).process(mu, None, quiet / config.mu_sigma_gain).events
+    assert not ChangeDetector(config, FS).process(mu, None, rough).events
 
 
 def test_window_variance_mode_reacts_to_a_spread_change():
@@ -97,7 +127,7 @@ def test_window_variance_mode_reacts_to_a_spread_change():
     mu = filtered_mu([(0.8, 20.0)], seed=4, noise=0.02)
     rng = np.random.default_rng(5)
     mu = np.r_[mu, 0.8 + 0.07 * rng.standard_normal(int(5 * FS))]
-    config = ChangeDetectorConfig(**FAST)
+    config = ChangeDetectorConfig(method='lrt', **FAST)
     reference = ChangeDetector(config, FS).process(mu)
     window = ChangeDetector(replace(config, variance_mode='window'), FS).process(mu)
     assert reference.statistic.max() < config.threshold
@@ -109,7 +139,7 @@ def test_window_variance_mode_reacts_to_a_spread_change():
 def test_hysteresis_keeps_decision_between_thresholds():
     # Low at 0.3, then 0.62 (between 0.6 on and 0.65 off): stays low; 0.8 releases it.
     mu = filtered_mu([(0.8, 10.0), (0.3, 10.0), (0.62, 10.0), (0.8, 10.0)], seed=6, noise=0.005)
-    out = ChangeDetector(ChangeDetectorConfig(**FAST), FS).process(mu)
+    out = ChangeDetector(ChangeDetectorConfig(method='lrt', **FAST), FS).process(mu)
     assert [e.low_friction for e in out.events] == [True, False]
     assert out.events[1].mu_before == pytest.approx(0.62, abs=0.01)
     assert out.events[1].mu_after > 0.65
@@ -142,19 +172,21 @@ def test_invalid_samples_are_skipped():
 @settings(max_examples=25, deadline=None)
 @given(
     cuts=st.lists(st.integers(0, 8000), max_size=10).map(sorted),
-    method=st.sampled_from(['lrt', 'cusum']),
+    method=st.sampled_from(['lrt', 'cusum', 'weighted_cusum']),
 )
 def test_batch_split_invariance(cuts, method):
     mu = filtered_mu([(0.8, 6.0), (0.3, 4.0), (0.9, 10.0)], seed=9)[:8000]
     valid = np.ones(mu.size, bool)
     valid[3000:3100] = False
+    sigma = np.linspace(0.01, 0.03, mu.size)
     config = ChangeDetectorConfig(
         method=method, min_dwell_s=0.5, min_reference_s=0.5, **FAST
     )
-    whole = ChangeDetector(config, FS, onset_lag_samples=30).process(mu, valid)
+    whole = ChangeDetector(config, FS, onset_lag_samples=30).process(mu, valid, sigma)
     stage = ChangeDetector(config, FS, onset_lag_samples=30)
     parts = [
-        stage.process(m, v) for m, v in zip(np.split(mu, cuts), np.split(valid, cuts), strict=True)
+        stage.process(m, v, g)
+        for m, v, g in zip(*(np.split(a, cuts) for a in (mu, valid, sigma)), strict=True)
     ]
     np.testing.assert_array_equal(
         np.concatenate([p.low_friction for p in parts]), whole.low_friction

@@ -12,9 +12,25 @@ FS = 400.0
 
 
 def test_mu_is_force_over_normal_force():
-    estimator = FrictionEstimator(FrictionConfig(normal_force_n=2000.0), FS)
-    out = estimator.process(np.array([1200.0, 600.0]), np.array([1200.0, 600.0]))
+    config = FrictionConfig(normal_force_n=2000.0, smoothing_time_constant_s=0.0)
+    force = np.array([1200.0, 600.0])
+    out = FrictionEstimator(config, FS).process(force, force)
     np.testing.assert_allclose(out.mu, [0.6, 0.3], rtol=1e-15)
+
+
+def test_published_mu_is_an_exponential_mean_over_good_samples():
+    force = np.r_[np.full(400, 1200.0), np.full(1200, 600.0)]
+    good = np.ones(force.size, bool)
+    good[800:900] = False
+    force_with_garbage = force.copy()
+    force_with_garbage[800:900] = 5000.0
+    out = FrictionEstimator(FrictionConfig(), FS).process(force_with_garbage, force, good)
+    assert out.mu[399] == pytest.approx(0.8, rel=1e-12)
+    weights = np.exp(-np.arange(600)[::-1] / (0.5 * FS))  # time constant 0.5 s
+    expected = np.dot(weights, force[:600] / 1500.0) / weights.sum()
+    assert out.mu[599] == pytest.approx(expected, rel=1e-9)
+    assert out.mu[-1] == pytest.approx(0.4, abs=1e-3)
+    np.testing.assert_allclose(out.mu[800:900], out.mu[799], rtol=1e-12)  # bad: no weight
 
 
 def test_sigma_is_the_standard_error_of_the_window_mean():

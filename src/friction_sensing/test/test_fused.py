@@ -29,7 +29,7 @@ def test_output_is_mean_plus_speed_scaled_variance_term():
     out = FusedFilter(config, FS).process(x, speed)
     stats = MovingStats(60).process(x)
     excess = np.maximum(stats.variance - config.noise_variance_n2, 0.0)
-    expected = stats.mean + 0.8 * (13.4 / speed) * excess / stats.mean
+    expected = stats.mean + config.variance_gain * (13.4 / speed) * excess / stats.mean
     np.testing.assert_allclose(out.force_n[60:], expected[60:], rtol=1e-12)
     # twice the speed, half the correction (the relaxation time 1 / v)
     assert np.median(out.correction_n[1100:]) < 0.6 * np.median(out.correction_n[100:1000])

@@ -22,7 +22,11 @@ from drive_signals import FS, drive
 
 @pytest.mark.parametrize('filter_type', FILTER_TYPES)
 def test_detects_ice_with_every_filter(filter_type):
-    config = PipelineConfig(filter=FilterConfig(filter_type=filter_type))
+    # drive() steers with an additive force, not a share of mu F_N: no steering gate
+    config = PipelineConfig(
+        filter=FilterConfig(filter_type=filter_type),
+        steering=replace(PipelineConfig().steering, gate_fraction=0.0),
+    )
     out = FrictionPipeline(config).process(**drive(40.0, 30.0, seed=1))
     dry = slice(int(10 * FS), int(29 * FS))
     icy = slice(int(32 * FS), None)

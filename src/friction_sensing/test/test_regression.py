@@ -42,28 +42,32 @@ def run(sc, seed):
 
 
 @pytest.mark.parametrize('seed', [0, 1, 2])
-def test_skid_pad_30mph_is_detected_within_750_ms_of_the_transition_midpoint(seed):
-    # measured 425-580 ms over seeds 0-7; the crossing of 0.6 is 0.83 m after the
-    # midpoint of the 15 m dry -> mix transition (330-345 m)
+def test_skid_pad_30mph_is_detected_within_300_ms_of_the_dry_mix_blend_midpoint(seed):
+    # benchmark p95 196 ms from the midpoint of the 15 m dry -> mix blend (330-345 m,
+    # true mu 0.625 there, 0.6 is crossed 0.83 m later)
     sim, low, events = run(scenario('skid_pad_30mph'), seed)
     middle = 337.5
+    k_start = int(np.searchsorted(sim.position_m, 330.0))
     k_mid = int(np.searchsorted(sim.position_m, middle))
     k_low = int(np.argmax(low))
-    assert low[:k_mid].sum() == 0
-    assert 0 <= (k_low - k_mid) / FS <= 0.75
+    assert low[:k_start].sum() == 0
+    assert -0.1 <= (k_low - k_mid) / FS <= 0.3
     assert low[k_low:].all()  # and it stays low over the mix, the ice and its bumps
     [event] = events
     assert event.low_friction and event.index == k_low
     # the wheel crossing is placed in the transition, not after the decision
     assert -15.0 <= sim.position_m[event.change_index] - middle <= 5.0
-    assert event.mu_before > 0.7 and event.mu_after < 0.6
+    # the CUSUM decides on the falling ramp: the filtered mu is then near 0.6
+    assert event.mu_before > 0.75 and event.mu_after < 0.7
 
 
-def test_packed_snow_40mph_is_detected_within_800_ms():
+def test_packed_snow_40mph_is_detected_within_500_ms():
+    # benchmark p95 224 ms from the midpoint (true mu 0.6 there); this seed 452 ms
     sim, low, _ = run(scenario('dry_to_packed_snow', mph=40), 1)
+    k_start = int(np.searchsorted(sim.position_m, 400.0))
     k_mid = int(np.searchsorted(sim.position_m, 412.5))
-    assert low[:k_mid].sum() == 0
-    assert 0 <= (int(np.argmax(low)) - k_mid) / FS <= 0.8
+    assert low[:k_start].sum() == 0
+    assert -0.3 <= (int(np.argmax(low)) - k_mid) / FS <= 0.5
 
 
 @pytest.mark.parametrize('mph', [20, 30, 50])

@@ -35,7 +35,9 @@ def run_stages(config, run, cuts):
             part['lateral_force_n'], part['lateral_accel_mps2'], part['flags']
         )
         estimate = estimation.process(force, part['vertical_accel_mps2'], part['speed_mps'], flags)
-        outputs.append((force, flags, estimate, detection.process(estimate.mu, estimate.valid)))
+        filtered_mu = estimate.filtered_force_n / config.friction.normal_force_n
+        outputs.append((force, flags, estimate,
+                        detection.process(filtered_mu, estimate.valid, estimate.mu_sigma)))
     return outputs
 
 
@@ -86,7 +88,10 @@ def test_stage_outputs_types_and_events():
     assert isinstance(estimate, Estimate)
     assert all(a.dtype == np.float64 for a in (estimate.mu, estimate.mu_sigma))
     assert estimate.valid.dtype == bool
-    detection = DetectionStage(config).process(estimate.mu, estimate.valid)
+    detection = DetectionStage(config).process(
+        estimate.filtered_force_n / config.friction.normal_force_n, estimate.valid,
+        estimate.mu_sigma,
+    )
     assert detection.low_friction.dtype == np.uint8
     assert detection.statistic.dtype == np.float64
     [event] = detection.events
@@ -94,7 +99,7 @@ def test_stage_outputs_types_and_events():
     assert 30 * FS < event.index < 31 * FS
     assert 29.5 * FS < event.change_index < 30.5 * FS
     assert event.mu_before > 0.7 and event.mu_after < 0.6
-    assert event.method == 'lrt' and event.statistic > event.threshold
+    assert event.method == config.detector.method and event.statistic > event.threshold
 
 
 def test_flag_semantics():
