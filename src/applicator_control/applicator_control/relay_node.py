@@ -11,8 +11,6 @@ late `ros2 topic echo` still sees the current output.
 from __future__ import annotations
 
 from dataclasses import asdict
-import signal
-from types import FrameType
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
@@ -26,7 +24,7 @@ from applicator_control.relay_backends import RELAY_BACKENDS, make_relay
 from applicator_control.relay_supervisor import RelayState, RelaySupervisor
 from friction_msgs.msg import ApplicationCommand, ApplicatorState
 from snowplow_runtime.diagnostics import ERROR, OK, DiagnosticsPublisher
-from snowplow_runtime.node_main import run_node
+from snowplow_runtime.node_main import run_node, spin_until_signal
 
 BACKEND_PARAMETERS = {
     'sim': {},
@@ -131,18 +129,13 @@ class RelayNode(Node):
             self._state_pub.wait_for_all_acked(Duration(seconds=1.0))
 
 
-def _interrupt(signum: int, _frame: FrameType | None) -> None:
-    raise KeyboardInterrupt(signal.Signals(signum).name)
-
-
 def main(args: list[str] | None = None) -> None:
     # SIGINT and SIGTERM end the spin with the context still up, so the final OFF state
-    # is published before the process exits (rclpy's own handlers would shut it first).
-    signal.signal(signal.SIGINT, _interrupt)
-    signal.signal(signal.SIGTERM, _interrupt)
-    # whatever ended the spin, the output ends OFF
+    # is published before the process exits (rclpy's own handlers would shut it first);
+    # whatever ended the spin, the output ends OFF.
     run_node(RelayNode, 'relay_node', (ApplicatorControlError,), args,
-             signal_handlers=SignalHandlerOptions.NO, cleanup=RelayNode.shutdown_output)
+             signal_handlers=SignalHandlerOptions.NO, spin=spin_until_signal(),
+             cleanup=RelayNode.shutdown_output)
 
 
 if __name__ == '__main__':

@@ -28,13 +28,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
-import signal
 import sys
-import threading
 import time
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
-import rclpy
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
@@ -54,7 +51,7 @@ from rosbags.interfaces import (
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from daq_driver.bag_io import BagError, friction_typestore, matching_qos, message_class
-from snowplow_runtime.node_main import run_node
+from snowplow_runtime.node_main import run_node, spin_until_signal
 
 GRAPH_TOPICS = (
     '/friction_wheel/samples', '/friction_wheel/compensated', '/friction/estimate',
@@ -235,17 +232,10 @@ def main(args: list[str] | None = None) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     ).parse_args(remove_ros_args(argv)[1:])
     # Ctrl-C and SIGTERM only set a flag: the executor is never interrupted in the middle
-    # of writing a message; the loop then ends and the bag is closed.
-    stop = threading.Event()
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda *_: stop.set())
-
-    def record(node: BagRecorder) -> None:
-        while not stop.is_set() and not node.done:
-            rclpy.spin_once(node, timeout_sec=0.1)
-
+    # of writing a message; the spin then ends and the bag is closed.
     run_node(BagRecorder, 'bag_recorder', (BagError,), argv,
-             signal_handlers=SignalHandlerOptions.NO, spin=record, cleanup=BagRecorder.close)
+             signal_handlers=SignalHandlerOptions.NO,
+             spin=spin_until_signal(lambda node: node.done), cleanup=BagRecorder.close)
 
 
 if __name__ == '__main__':

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+import signal
+import threading
 from typing import TypeVar
 
 import rclpy
@@ -56,3 +58,22 @@ def run_node(
             cleanup(node)
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+def spin_until_signal(done: Callable[[N], bool] = lambda node: False) -> Callable[[N], None]:
+    """A `spin` for run_node that ends on SIGINT or SIGTERM with the context still up.
+
+    The signals only set a flag (they never interrupt a callback or a message being
+    taken), so the node can still publish on its way out; pass it with
+    ``signal_handlers=SignalHandlerOptions.NO``. The spin also ends once `done(node)`.
+    It wakes at least every 50 ms of wall time, whatever clock the node uses.
+    """
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+
+    def spin(node: N) -> None:
+        while not stop.is_set() and not done(node):
+            rclpy.spin_once(node, timeout_sec=0.05)
+
+    return spin

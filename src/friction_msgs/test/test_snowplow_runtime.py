@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import signal
+
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
 import rclpy
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from snowplow_runtime.diagnostics import DIAGNOSTICS_TOPIC, OK, WARN, DiagnosticsPublisher
-from snowplow_runtime.node_main import CONFIG_EXIT_CODE, run_node
+from snowplow_runtime.node_main import CONFIG_EXIT_CODE, run_node, spin_until_signal
 
 
 class SettingError(Exception):
@@ -105,3 +108,23 @@ def test_an_error_after_the_context_shut_down_is_the_stop():
     recorder = Recorder()
     run_node(recorder.node, 'runtime_test_node', (SettingError,), [], spin=cut_short)
     assert recorder.calls == ['destroy']
+
+
+def test_spin_until_signal_ends_on_sigint_with_the_context_still_up():
+    previous = signal.getsignal(signal.SIGINT)
+    try:
+        spin = spin_until_signal()
+
+        def make() -> Node:
+            node = Node('runtime_test_node')
+            node.create_timer(0.2, lambda: signal.raise_signal(signal.SIGINT))
+            return node
+
+        context_up: list[bool] = []
+        run_node(make, 'runtime_test_node', (SettingError,), [],
+                 signal_handlers=SignalHandlerOptions.NO, spin=spin,
+                 cleanup=lambda node: context_up.append(rclpy.ok()))
+        assert context_up == [True]
+        assert not rclpy.ok()
+    finally:
+        signal.signal(signal.SIGINT, previous)

@@ -760,12 +760,12 @@ def variants(config: PipelineConfig) -> dict[str, PipelineConfig]:
     f, d, st = config.filter, config.detector, config.steering
     lrt = replace(d, method='lrt')
     report_detector = replace(lrt, threshold=30.0, test_window_s=0.25)
-    no_gate = replace(config, steering=replace(st, gate_fraction=0.0),
-                      validity=replace(config.validity, window_s=0.5, min_coverage=0.5))
+    old_validity = replace(config, steering=replace(st, gate_force_n=0.0),
+                           validity=replace(config.validity, window_s=0.5, min_coverage=0.5))
     return {
         'default': config,
         'previous default (gamma 0.8, LRT 0.75 s / 45, no gate)': replace(
-            no_gate, filter=replace(f, fused=replace(f.fused, variance_gain=0.8)),
+            old_validity, filter=replace(f, fused=replace(f.fused, variance_gain=0.8)),
             detector=lrt,
         ),
         'filter biased_qmf': replace(config, filter=replace(f, filter_type='biased_qmf')),
@@ -780,7 +780,7 @@ def variants(config: PipelineConfig) -> dict[str, PipelineConfig]:
         'weighted enter 0.66': replace(config, detector=replace(d, weighted_enter_margin=0.06)),
         'weighted threshold 6': replace(config, detector=replace(d, weighted_threshold=6.0)),
         'weighted threshold 16': replace(config, detector=replace(d, weighted_threshold=16.0)),
-        'no steering gate': no_gate,
+        'steering gate 130 N': replace(config, steering=replace(st, gate_force_n=130.0)),
         'detector LRT 0.75 s / 45': replace(config, detector=lrt),
         'detector LRT 0.25 s / 30 (report-like)': replace(config, detector=report_detector),
         'detector cusum': replace(config, detector=replace(d, method='cusum')),

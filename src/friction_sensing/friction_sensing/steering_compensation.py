@@ -19,10 +19,14 @@ between, which the report allows (section 1.4.3: the delay may be updated less o
 Manoeuvre gate: the lateral accelerometer reaches the force only through the truck's
 yaw/roll response, so during a strong steering transient the linear compensation leaves
 a residual of the order of the correction's rate times that lag. Where the correction
-s * a exceeds ``gate_fraction`` of the force level (exponential mean over
-``gate_level_time_constant_s``), and for ``gate_hold_s`` after, the samples are returned
-as not good (the filter then holds its estimate; ``gate_fraction = 0`` disables this). The
-correction goes as a_y / v^2 (section 2.2), so the gate opens mainly at low speed.
+|s * a| exceeds ``gate_force_n``, and for ``gate_hold_s`` after, the samples are returned
+as not good (the filter then holds its estimate; ``gate_force_n = 0`` disables this). The
+limit is a force, not a share of the measured force: on ice the force level falls with mu
+while the steering noise of the accelerometer does not, and a share would gate most of an
+icy road. The correction goes as a_y / v^2 (section 2.2), so the gate opens mainly at low
+speed. It is off by default: at 130 N it cut the false low decisions at 10-20 mph by
+half in the benchmark, but on a straight icy skid pad at 50 mph body sway times the
+adapted scale exceeded it and the estimate was invalid for 2 s over the ice.
 
 A positive lag means the acceleration leads the force. Negative lags need future
 acceleration samples: the output is then delayed by D = max(0, -lag_min) samples, and so
@@ -64,8 +68,7 @@ class SteeringCompensationConfig:
     scale_time_constant_s: float = 30.0
     scale_prior_accel_std_mps2: float = 0.05
     update_period_s: float = 0.02
-    gate_fraction: float = 0.1
-    gate_level_time_constant_s: float = 5.0
+    gate_force_n: float = 0.0
     gate_hold_s: float = 0.25
 
     def __post_init__(self) -> None:
@@ -85,10 +88,7 @@ class SteeringCompensationConfig:
             'steering.scale_prior_accel_std_mps2', self.scale_prior_accel_std_mps2
         )
         require_positive('steering.update_period_s', self.update_period_s)
-        require_non_negative('steering.gate_fraction', self.gate_fraction)
-        require_positive(
-            'steering.gate_level_time_constant_s', self.gate_level_time_constant_s
-        )
+        require_non_negative('steering.gate_force_n', self.gate_force_n)
         require_non_negative('steering.gate_hold_s', self.gate_hold_s)
 
     def lags_samples(self, sample_rate_hz: float) -> np.ndarray:
@@ -136,9 +136,6 @@ class SteeringCompensator:
         self._lag_hold = LastGoodHold()
         self._scale_hold = LastGoodHold(config.initial_scale_n_per_mps2)
         self._centre: tuple[float, float] | None = None
-        self._level = ExponentialSum(
-            forgetting_factor(config.gate_level_time_constant_s, sample_rate_hz), 2
-        )
         self._gate_hold = round(config.gate_hold_s * sample_rate_hz)
         self._last_gated = -(10**18)
         self._index = 0
@@ -175,19 +172,17 @@ class SteeringCompensator:
         accel = self._accel_delay.read(accel_lpf, self._taps[lag_index])
         self._accel_delay.store(accel_lpf)
         correction = scale * accel
-        good = (delayed[2] > 0.5) & ~self._gate(correction, delayed[0], delayed[2])
+        good = (delayed[2] > 0.5) & ~self._gate(correction)
         self._index += n
         return SteeringOutput(delayed[0] - correction, good, self._lags[lag_index], scale)
 
-    def _gate(self, correction: np.ndarray, raw: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    def _gate(self, correction: np.ndarray) -> np.ndarray:
         """Samples inside a strong steering transient (module docstring)."""
-        fraction = self._config.gate_fraction
-        if fraction <= 0.0 or correction.shape[0] == 0:
+        limit = self._config.gate_force_n
+        if limit <= 0.0 or correction.shape[0] == 0:
             return np.zeros(correction.shape[0], dtype=bool)
-        sums = self._level.process(np.stack((ok, ok * raw)))
-        level = np.abs(sums[1] / np.where(sums[0] > 0.0, sums[0], 1.0))
         time = self._index + np.arange(correction.shape[0])
-        strong = (np.abs(correction) > fraction * level) & (sums[0] > 0.0)
+        strong = np.abs(correction) > limit
         last = np.maximum.accumulate(np.where(strong, time, self._last_gated))
         self._last_gated = int(last[-1])
         return time - last <= self._gate_hold

@@ -25,7 +25,7 @@ def test_detects_ice_with_every_filter(filter_type):
     # drive() steers with an additive force, not a share of mu F_N: no steering gate
     config = PipelineConfig(
         filter=FilterConfig(filter_type=filter_type),
-        steering=replace(PipelineConfig().steering, gate_fraction=0.0),
+        steering=replace(PipelineConfig().steering, gate_force_n=0.0),
     )
     out = FrictionPipeline(config).process(**drive(40.0, 30.0, seed=1))
     dry = slice(int(10 * FS), int(29 * FS))

@@ -81,7 +81,7 @@ def test_bad_force_samples_are_held_and_reported_bad():
     flags[2000:2100] = True
     force[2000:2050] = np.nan
     accel[2050:2100] = np.inf
-    config = SteeringCompensationConfig(gate_fraction=0.0)
+    config = SteeringCompensationConfig(gate_force_n=0.0)
     out = SteeringCompensator(config, FS).process(force, accel, ~flags, ~flags)
     assert np.all(np.isfinite(out.force_n))
     np.testing.assert_array_equal(out.good, ~flags)
@@ -94,15 +94,16 @@ def test_gate_marks_a_strong_steering_transient_not_good():
     accel[int(5 * FS) : int(6 * FS)] = 3.0
     force = 1200.0 + 100.0 * accel
     config = SteeringCompensationConfig(
-        initial_scale_n_per_mps2=100.0, scale_prior_accel_std_mps2=100.0, lpf_cutoff_hz=20.0
+        initial_scale_n_per_mps2=100.0, scale_prior_accel_std_mps2=100.0, lpf_cutoff_hz=20.0,
+        gate_force_n=130.0,
     )
     out = SteeringCompensator(config, FS).process(force, accel)
     gated = np.flatnonzero(~out.good)
-    # 300 N of correction > 10 % of the 1200 N level, plus the 0.25 s hold
+    # 300 N of correction > gate_force_n 130 N, plus the 0.25 s hold
     assert gated[0] == pytest.approx(5 * FS, abs=0.02 * FS)
     assert gated[-1] == pytest.approx(6.25 * FS, abs=0.03 * FS)
     assert gated.size == gated[-1] - gated[0] + 1
-    assert SteeringCompensator(replace(config, gate_fraction=0.0), FS).process(
+    assert SteeringCompensator(replace(config, gate_force_n=0.0), FS).process(
         force, accel
     ).good.all()
 

@@ -6,14 +6,14 @@ counts:
   /friction/estimate: 3000
   /friction/surface_event: 0
   /applicator/command: 391
-  /applicator/state: 1139
+  /applicator/state: 1174
   /diagnostics (controller_node): 78
 decisions: []
 mu_segments:
 - from_s: 0.0
   to_s: 75.0
   mu_true: 0.85
-  mu_mean: 0.832
+  mu_mean: 0.857
 applicator_edges: []
 relay_edges: []
 relay_ended_off: true

@@ -6,24 +6,24 @@ counts:
   /friction/estimate: 1504
   /friction/surface_event: 1
   /applicator/command: 206
-  /applicator/state: 615
+  /applicator/state: 616
   /diagnostics (controller_node): 40
 decisions:
-- sequence: 4448
-  time_s: 11.1
-  change_sequence: 4311
+- sequence: 4377
+  time_s: 10.95
+  change_sequence: 4321
   low_friction: true
-  mu_before: 0.821
-  mu_after: 0.599
+  mu_before: 0.83
+  mu_after: 0.484
 mu_segments:
 - from_s: 0.0
   to_s: 10.75
   mu_true: 0.85
-  mu_mean: 0.818
+  mu_mean: 0.84
 - from_s: 10.9
   to_s: 37.6
   mu_true: 0.15
-  mu_mean: 0.145
+  mu_mean: 0.154
 applicator_edges:
 - apply: true
   time_s: 14.1
@@ -35,15 +35,15 @@ applicator_edges:
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 14.05
+  time_s: 14.2
 - applicator_on: false
   time_s: 38.5
 relay_ended_off: true
 alerts:
 - reason: temperature_stale
   from_s: 10.0
-  to_s: 14.0
-  reports: 5
+  to_s: 13.0
+  reports: 4
 - reason: friction_invalid
   from_s: 39.0
   to_s: 40.0

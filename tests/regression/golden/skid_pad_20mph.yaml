@@ -6,40 +6,40 @@ counts:
   /friction/estimate: 2238
   /friction/surface_event: 1
   /applicator/command: 298
-  /applicator/state: 892
+  /applicator/state: 891
   /diagnostics (controller_node): 59
 decisions:
-- sequence: 15325
-  time_s: 38.3
-  change_sequence: 15101
+- sequence: 15207
+  time_s: 38.0
+  change_sequence: 15138
   low_friction: true
-  mu_before: 0.789
-  mu_after: 0.6
+  mu_before: 0.798
+  mu_after: 0.61
 mu_segments:
 - from_s: 0.0
   to_s: 36.9
   mu_true: 0.85
-  mu_mean: 0.794
+  mu_mean: 0.82
 - from_s: 38.6
   to_s: 42.5
   mu_true: 0.4
-  mu_mean: 0.389
+  mu_mean: 0.404
 - from_s: 44.2
   to_s: 55.95
   mu_true: 0.15
-  mu_mean: 0.145
+  mu_mean: 0.15
 applicator_edges:
 - apply: true
-  time_s: 38.6
+  time_s: 38.5
   reason: apply
-  late: true
+  late: false
 - apply: false
   time_s: 57.1
   reason: friction_invalid
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 38.55
+  time_s: 38.4
 - applicator_on: false
   time_s: 57.0
 relay_ended_off: true

@@ -5,32 +5,32 @@ counts:
   /roadwatch/pavement_temperature: 45
   /friction/estimate: 895
   /friction/surface_event: 1
-  /applicator/command: 129
-  /applicator/state: 385
+  /applicator/command: 130
+  /applicator/state: 388
   /diagnostics (controller_node): 25
 decisions:
-- sequence: 6194
-  time_s: 15.5
-  change_sequence: 6007
+- sequence: 6037
+  time_s: 15.1
+  change_sequence: 5974
   low_friction: true
-  mu_before: 0.839
-  mu_after: 0.599
+  mu_before: 0.855
+  mu_after: 0.587
 mu_segments:
 - from_s: 0.0
   to_s: 14.75
   mu_true: 0.85
-  mu_mean: 0.834
+  mu_mean: 0.86
 - from_s: 15.45
   to_s: 17.0
   mu_true: 0.4
-  mu_mean: 0.35
+  mu_mean: 0.396
 - from_s: 17.65
   to_s: 22.35
   mu_true: 0.15
-  mu_mean: 0.159
+  mu_mean: 0.172
 applicator_edges:
 - apply: true
-  time_s: 15.7
+  time_s: 15.3
   reason: apply
   late: true
 - apply: false
@@ -39,7 +39,7 @@ applicator_edges:
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 15.7
+  time_s: 15.3
 - applicator_on: false
   time_s: 23.05
 relay_ended_off: true
