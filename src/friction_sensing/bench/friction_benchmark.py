@@ -717,7 +717,8 @@ def throughput_section(config: PipelineConfig, params: Path, seconds: float) -> 
     for begin in range(0, n, fs_batch):
         s = slice(begin, begin + fs_batch)
         t0 = time.perf_counter()
-        force, flags = steering.process(sim.lateral_force_n[s], sim.lateral_accel_mps2[s], None)
+        force, flags = steering.process(sim.lateral_force_n[s], sim.lateral_accel_mps2[s],
+                                        sim.speed_mps[s], None)
         t1 = time.perf_counter()
         estimate = estimation.process(force, sim.vertical_accel_mps2[s], sim.speed_mps[s], flags)
         t2 = time.perf_counter()
@@ -780,7 +781,9 @@ def variants(config: PipelineConfig) -> dict[str, PipelineConfig]:
         'weighted enter 0.66': replace(config, detector=replace(d, weighted_enter_margin=0.06)),
         'weighted threshold 6': replace(config, detector=replace(d, weighted_threshold=6.0)),
         'weighted threshold 16': replace(config, detector=replace(d, weighted_threshold=16.0)),
-        'steering gate 130 N': replace(config, steering=replace(st, gate_force_n=130.0)),
+        'no steering gate': replace(config, steering=replace(st, gate_force_n=0.0)),
+        'steering gate at every speed': replace(
+            config, steering=replace(st, gate_below_speed_mps=100.0)),
         'detector LRT 0.75 s / 45': replace(config, detector=lrt),
         'detector LRT 0.25 s / 30 (report-like)': replace(config, detector=report_detector),
         'detector cusum': replace(config, detector=replace(d, method='cusum')),

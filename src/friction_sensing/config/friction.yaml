@@ -73,11 +73,11 @@ steering_compensation_node:
                                       #     speed changes, the scale goes as 1/v^2)
     scale_prior_accel_std_mps2: 0.05  # [m/s^2] accel spread below which scale stays initial
     update_period_s: 0.02             # [s] lag/scale update period (section 1.4.3 allows)
-    gate_force_n: 0.0                 # [N] force not good while |correction| > this (strong
+    gate_force_n: 130.0               # [N] force not good while |correction| > this (strong
                                       #     steering transient; the accelerometer lags the
-                                      #     slip angle, section 2.2); 0 = off. 130 halves the
-                                      #     false low decisions at 10-20 mph but gates 2 s of
-                                      #     straight ice at 50 mph (README.md)
+                                      #     slip angle, section 2.2); 0 = off
+    gate_below_speed_mps: 11.0        # [m/s] ... only below this speed (25 mph; at 50 mph
+                                      #     body sway gated 2 s of straight ice, README.md)
     gate_hold_s: 0.25                 # [s] the gate stays closed this long after
 
 change_detector_node:

@@ -24,9 +24,9 @@ as not good (the filter then holds its estimate; ``gate_force_n = 0`` disables t
 limit is a force, not a share of the measured force: on ice the force level falls with mu
 while the steering noise of the accelerometer does not, and a share would gate most of an
 icy road. The correction goes as a_y / v^2 (section 2.2), so the gate opens mainly at low
-speed. It is off by default: at 130 N it cut the false low decisions at 10-20 mph by
-half in the benchmark, but on a straight icy skid pad at 50 mph body sway times the
-adapted scale exceeded it and the estimate was invalid for 2 s over the ice.
+speed, and only below ``gate_below_speed_mps`` (when the speed is given): on a straight
+icy skid pad at 50 mph body sway times the adapted scale exceeds 130 N, and a gate there
+made the estimate invalid for 2 s over the ice.
 
 A positive lag means the acceleration leads the force. Negative lags need future
 acceleration samples: the output is then delayed by D = max(0, -lag_min) samples, and so
@@ -68,7 +68,8 @@ class SteeringCompensationConfig:
     scale_time_constant_s: float = 30.0
     scale_prior_accel_std_mps2: float = 0.05
     update_period_s: float = 0.02
-    gate_force_n: float = 0.0
+    gate_force_n: float = 130.0
+    gate_below_speed_mps: float = 11.0
     gate_hold_s: float = 0.25
 
     def __post_init__(self) -> None:
@@ -89,6 +90,7 @@ class SteeringCompensationConfig:
         )
         require_positive('steering.update_period_s', self.update_period_s)
         require_non_negative('steering.gate_force_n', self.gate_force_n)
+        require_non_negative('steering.gate_below_speed_mps', self.gate_below_speed_mps)
         require_non_negative('steering.gate_hold_s', self.gate_hold_s)
 
     def lags_samples(self, sample_rate_hz: float) -> np.ndarray:
@@ -146,8 +148,10 @@ class SteeringCompensator:
         lateral_accel: np.ndarray,
         force_good: np.ndarray | None = None,
         accel_good: np.ndarray | None = None,
+        speed_mps: np.ndarray | None = None,
     ) -> SteeringOutput:
-        """Compensate one batch of lateral force [N] with lateral acceleration [m/s^2]."""
+        """Compensate one batch of lateral force [N] with lateral acceleration [m/s^2];
+        `speed_mps` limits the manoeuvre gate to low speed (module docstring)."""
         force = as_batch('force', force)
         lateral_accel = as_batch('lateral_accel', lateral_accel, force.shape[0])
         n = force.shape[0]
@@ -172,17 +176,20 @@ class SteeringCompensator:
         accel = self._accel_delay.read(accel_lpf, self._taps[lag_index])
         self._accel_delay.store(accel_lpf)
         correction = scale * accel
-        good = (delayed[2] > 0.5) & ~self._gate(correction)
+        good = (delayed[2] > 0.5) & ~self._gate(correction, speed_mps)
         self._index += n
         return SteeringOutput(delayed[0] - correction, good, self._lags[lag_index], scale)
 
-    def _gate(self, correction: np.ndarray) -> np.ndarray:
-        """Samples inside a strong steering transient (module docstring)."""
+    def _gate(self, correction: np.ndarray, speed_mps: np.ndarray | None) -> np.ndarray:
+        """Samples inside a strong steering transient at low speed (module docstring)."""
         limit = self._config.gate_force_n
         if limit <= 0.0 or correction.shape[0] == 0:
             return np.zeros(correction.shape[0], dtype=bool)
         time = self._index + np.arange(correction.shape[0])
         strong = np.abs(correction) > limit
+        if speed_mps is not None:
+            strong &= as_batch('speed_mps', speed_mps, correction.shape[0]) \
+                < self._config.gate_below_speed_mps
         last = np.maximum.accumulate(np.where(strong, time, self._last_gated))
         self._last_gated = int(last[-1])
         return time - last <= self._gate_hold

@@ -106,6 +106,11 @@ def test_gate_marks_a_strong_steering_transient_not_good():
     assert SteeringCompensator(replace(config, gate_force_n=0.0), FS).process(
         force, accel
     ).good.all()
+    # the gate holds below gate_below_speed_mps only
+    slow = SteeringCompensator(config, FS).process(force, accel, speed_mps=np.full(n, 5.0))
+    np.testing.assert_array_equal(slow.good, out.good)
+    fast = SteeringCompensator(config, FS).process(force, accel, speed_mps=np.full(n, 20.0))
+    assert fast.good.all()
 
 
 @settings(max_examples=25, deadline=None)

@@ -6,7 +6,7 @@ counts:
   /friction/estimate: 1504
   /friction/surface_event: 1
   /applicator/command: 206
-  /applicator/state: 616
+  /applicator/state: 615
   /diagnostics (controller_node): 40
 decisions:
 - sequence: 4377
@@ -35,15 +35,15 @@ applicator_edges:
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 14.2
+  time_s: 14.1
 - applicator_on: false
   time_s: 38.5
 relay_ended_off: true
 alerts:
 - reason: temperature_stale
   from_s: 10.0
-  to_s: 13.0
-  reports: 4
+  to_s: 14.0
+  reports: 5
 - reason: friction_invalid
   from_s: 39.0
   to_s: 40.0
