@@ -53,7 +53,7 @@ from friction_msgs.msg import (
     WheelSamples,
 )
 from roadwatch_driver.simulator import RoadWatchSimulator
-from roadwatch_driver.temperature_units import fahrenheit_to_celsius
+from snowplow_runtime.units import fahrenheit_to_celsius
 
 from _paths import RESULTS, isolate_dds  # also puts scripts/ and tests/ on sys.path
 from node_processes import start

@@ -57,11 +57,11 @@ from graph_runner import (  # noqa: E402
 from daq_driver.errors import ScenarioError  # noqa: E402
 from daq_driver.route_features import surface_mu  # noqa: E402
 from daq_driver.scenario import load_scenario, resolve_scenario  # noqa: E402
-from daq_driver.units import mph_to_mps  # noqa: E402
 from friction_msgs.msg import FrictionEstimate  # noqa: E402
-from roadwatch_driver.temperature_units import (  # noqa: E402
+from snowplow_runtime.units import (  # noqa: E402
     celsius_to_fahrenheit,
     fahrenheit_to_celsius,
+    mph_to_mps,
 )
 
 DEFAULT_SCENARIO = 'skid_pad_30mph'

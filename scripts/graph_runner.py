@@ -34,7 +34,6 @@ import yaml
 from applicator_control.qos import COMMAND_QOS, ESTIMATE_QOS, EVENT_QOS, STATE_QOS
 from daq_driver.route_features import surface_mu
 from daq_driver.scenario import load_scenario
-from daq_driver.units import mph_to_mps
 from friction_msgs.msg import (
     ApplicationCommand,
     ApplicatorState,
@@ -43,7 +42,7 @@ from friction_msgs.msg import (
     WheelSamples,
 )
 from roadwatch_driver.simulator import DEFAULT_RATE_HZ, RoadWatchSimulator
-from roadwatch_driver.temperature_units import fahrenheit_to_celsius
+from snowplow_runtime.units import fahrenheit_to_celsius, mph_to_mps
 
 from node_processes import NodeProcess, finish, interrupt, start, wait_until
 from snowplow_graph import GRAPH

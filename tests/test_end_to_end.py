@@ -21,7 +21,7 @@ from graph_runner import (
 )
 import pytest
 
-from roadwatch_driver.temperature_units import fahrenheit_to_celsius
+from snowplow_runtime.units import fahrenheit_to_celsius
 
 SPEED_MPH = 30.0
 ICE_M = 40.0

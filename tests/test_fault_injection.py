@@ -59,7 +59,7 @@ from friction_msgs.msg import (
     SurfaceChangeEvent,
     WheelSamples,
 )
-from roadwatch_driver.temperature_units import fahrenheit_to_celsius
+from snowplow_runtime.units import fahrenheit_to_celsius
 
 from node_processes import NodeProcess, interrupt, start, wait_until
 from snowplow_graph import GRAPH

@@ -10,7 +10,7 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Temperature
 
 from roadwatch_driver.simulator import RoadWatchSimulator
-from roadwatch_driver.temperature_units import fahrenheit_to_celsius
+from snowplow_runtime.units import fahrenheit_to_celsius
 
 from node_processes import interrupt, start
 from topic_probe import TopicProbe

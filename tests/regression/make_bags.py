@@ -22,11 +22,11 @@ import tempfile
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys.store import Typestore
 
-from applicator_control.units import fahrenheit_to_celsius
 from daq_driver.bag_io import McapBatchWriter, friction_typestore, open_bag
 from daq_driver.scenario import load_scenario, resolve_scenario
 from daq_driver.scenario_export import export
 from daq_driver.wheel_simulator import WheelSimulator
+from snowplow_runtime.units import fahrenheit_to_celsius
 
 HERE = Path(__file__).resolve().parent
 BAG_DIR = HERE / 'bags'

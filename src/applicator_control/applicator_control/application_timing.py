@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import math
 
 from applicator_control.errors import ConfigurationError, InvalidInputError
-from applicator_control.units import mph_to_mps
+from snowplow_runtime.units import mph_to_mps
 
 TABLE_1_1_SPEEDS_MPH = (20.0, 30.0, 40.0, 50.0)
 """Truck speeds of report Table 1.1."""

@@ -33,7 +33,7 @@ from applicator_control.rate_table import (
     coerce_name,
     default_table,
 )
-from applicator_control.units import fahrenheit_to_celsius
+from snowplow_runtime.units import fahrenheit_to_celsius
 
 
 class Reason(StrEnum):

@@ -43,7 +43,6 @@ from applicator_control.control_law import (
 from applicator_control.errors import ApplicatorControlError, InvalidInputError
 from applicator_control.qos import COMMAND_QOS, ESTIMATE_QOS, EVENT_QOS, STATE_QOS
 from applicator_control.rate_table import RateEntry
-from applicator_control.units import fahrenheit_to_celsius
 from friction_msgs.msg import (
     ApplicationCommand,
     ApplicatorState,
@@ -53,6 +52,7 @@ from friction_msgs.msg import (
 )
 from snowplow_runtime.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
 from snowplow_runtime.node_main import run_node
+from snowplow_runtime.units import fahrenheit_to_celsius
 
 LAW_PARAMETERS = {
     # name: (default, description, range or None)

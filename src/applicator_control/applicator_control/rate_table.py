@@ -41,11 +41,8 @@ from applicator_control.errors import (
     NotRecommendedError,
     UnknownNameError,
 )
-from applicator_control.units import (
-    celsius_to_fahrenheit,
-    fahrenheit_to_celsius,
-    lb_per_mile_to_kg_per_km,
-)
+from applicator_control.units import lb_per_mile_to_kg_per_km
+from snowplow_runtime.units import celsius_to_fahrenheit, fahrenheit_to_celsius
 
 
 class Material(StrEnum):

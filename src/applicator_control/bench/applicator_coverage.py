@@ -59,7 +59,7 @@ from applicator_control.application_timing import (  # noqa: E402
     TABLE_1_1_SPEEDS_MPH,
     available_processing_time_s,
 )
-from applicator_control.units import mph_to_mps  # noqa: E402
+from snowplow_runtime.units import mph_to_mps  # noqa: E402
 
 ROAD = (
     Stretch('dry_asphalt', 100.0), Stretch('ice', 50.0), Stretch('dry_asphalt', 80.0),

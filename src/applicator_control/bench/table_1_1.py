@@ -9,7 +9,7 @@ Also prints the range of wheel-to-spreader distances L that reproduces every pri
 import argparse
 
 from applicator_control.application_timing import TABLE_1_1_SPEEDS_MPH, table_1_1
-from applicator_control.units import mph_to_mps
+from snowplow_runtime.units import mph_to_mps
 
 REPORT_MS = {20.0: 671, 30.0: 447, 40.0: 336, 50.0: 268}
 

@@ -15,7 +15,7 @@ from applicator_control.application_timing import (
     table_1_1,
 )
 from applicator_control.errors import ConfigurationError, InvalidInputError
-from applicator_control.units import mph_to_mps
+from snowplow_runtime.units import mph_to_mps
 
 REPORT_TABLE_1_1 = [(20.0, 671), (30.0, 447), (40.0, 336), (50.0, 268)]
 

@@ -11,7 +11,7 @@ from applicator_control.control_law import (
     SpotTreatmentControlLaw,
 )
 from applicator_control.errors import ConfigurationError, InvalidInputError, UnknownNameError
-from applicator_control.units import fahrenheit_to_celsius
+from snowplow_runtime.units import fahrenheit_to_celsius
 
 
 def inputs(t=0.0, mu=0.3, temp_f=10.0, age=0.1, mu_valid=True, low_friction=None):

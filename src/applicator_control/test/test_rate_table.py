@@ -22,9 +22,11 @@ from applicator_control.rate_table import (
     default_table,
     lookup_rate,
 )
-from applicator_control.units import fahrenheit_to_celsius
+from snowplow_runtime.units import fahrenheit_to_celsius
 
-REPORT = Path('/work/shared/reference/winter-road-maintenance-report.md')
+REPORT = (Path(__file__).resolve().parents[3].parent / 'shared' / 'reference'
+          / 'winter-road-maintenance-report.md')
+"""The report's text, in ../shared beside the workspace."""
 DATA = Path(__file__).resolve().parents[1] / 'applicator_control' / 'data'
 
 # (°F, trend, condition, material) -> (table row, min, max, note) as printed in the report.

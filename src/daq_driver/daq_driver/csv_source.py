@@ -21,7 +21,7 @@ import numpy as np
 
 from daq_driver.errors import CsvSourceError
 from daq_driver.sample_flags import FLAG_DTYPE, SampleFlag, flag_batch
-from daq_driver.units import STANDARD_GRAVITY_MPS2
+from snowplow_runtime.units import STANDARD_GRAVITY_MPS2
 
 REQUIRED_COLUMNS = (
     "time_s",

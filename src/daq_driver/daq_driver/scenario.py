@@ -42,7 +42,7 @@ import yaml
 
 from daq_driver.errors import ScenarioError
 from daq_driver.surfaces import SURFACE_FRICTION
-from daq_driver.units import mph_to_mps
+from snowplow_runtime.units import mph_to_mps
 
 DEFAULT_SAMPLE_RATE_HZ = 400.0
 DEFAULT_NORMAL_FORCE_N = 1500.0

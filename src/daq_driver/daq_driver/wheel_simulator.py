@@ -48,8 +48,8 @@ from scipy.signal import bilinear, butter, lfilter, lfilter_zi
 
 from daq_driver.route_features import bump_slope, curve_curvature, surface_mu
 from daq_driver.scenario import ROUGHNESS_LEVELS_M3, Scenario
-from daq_driver.units import mph_to_mps
 from daq_driver.vehicle_motion import VehicleMotion
+from snowplow_runtime.units import mph_to_mps
 
 ISO_REFERENCE_WAVENUMBER = 0.1  # n0 of ISO 8608, cycles per metre
 

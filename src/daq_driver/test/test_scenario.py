@@ -17,8 +17,8 @@ from daq_driver.scenario import (
     parse_scenario,
     resolve_scenario,
 )
-from daq_driver.units import mph_to_mps
 from daq_driver.wheel_simulator import WheelSimulator
+from snowplow_runtime.units import mph_to_mps
 
 SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
 

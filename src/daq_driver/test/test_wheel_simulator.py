@@ -12,8 +12,8 @@ import pytest
 from scipy import signal, stats
 
 from daq_driver.scenario import load_scenario, parse_scenario, resolve_scenario
-from daq_driver.units import mph_to_mps
 from daq_driver.wheel_simulator import SimBatch, WheelSimulator, simulate
+from snowplow_runtime.units import mph_to_mps
 
 FS = 400.0
 SETTLE = 400  # first second: filters start from rest

@@ -55,7 +55,6 @@ from daq_driver.scenario import (  # noqa: E402
     load_scenario,
     resolve_scenario,
 )
-from daq_driver.units import mph_to_mps  # noqa: E402
 from daq_driver.wheel_simulator import SimBatch, simulate  # noqa: E402
 from friction_sensing.change_detector import ChangeDetector  # noqa: E402
 from friction_sensing.config_loader import load_pipeline_config  # noqa: E402
@@ -69,6 +68,7 @@ from friction_sensing.pipeline import (  # noqa: E402
     filter_delay_samples,
 )
 from friction_sensing.pipeline_config import FilterConfig, PipelineConfig  # noqa: E402
+from snowplow_runtime.units import mph_to_mps  # noqa: E402
 
 DEFAULT_PARAMS = PACKAGE_ROOT / 'config' / 'friction.yaml'
 SPEEDS_MPH = (10, 20, 30, 40, 50)

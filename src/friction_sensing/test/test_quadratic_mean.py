@@ -44,6 +44,25 @@ def test_identity_eq_1_5_1_6_against_direct_eq_1_4(bias):
         assert out[end] == pytest.approx(direct, rel=1e-9)
 
 
+
+@settings(max_examples=60, deadline=None)
+@given(
+    level=st.floats(100.0, 3000.0), spread=st.floats(0.0, 500.0),
+    bias=st.floats(-1e4, 1e4), m=st.integers(4, 120), seed=st.integers(0, 2**32 - 1),
+)
+def test_identity_holds_for_any_signal_and_bias(level, spread, bias, m, seed):
+    """Eq. 1.5/1.6 (mean and variance sums) equal eq. 1.4 evaluated directly."""
+    x = np.random.default_rng(seed).normal(level, spread, m + 50)
+    config = BiasedQmfConfig(
+        window_s=m / FS, initial_bias_n=bias, adapt_bias=False, bias_min_n=-1e6, bias_max_n=1e6
+    )
+    out = BiasedQuadraticMeanFilter(config, FS).process(x).force_n
+    w = hann_weights(m)
+    for end in (m - 1, m + 49):
+        window = x[end - m + 1 : end + 1][::-1]
+        direct = np.sqrt(np.sum(w * (window + bias) ** 2) / np.sum(w)) - bias  # mirrored 1.4
+        assert out[end] == pytest.approx(direct, rel=1e-7, abs=1e-7 * (level + abs(bias)))
+
 def test_stable_form_equals_naive_form():
     mean = np.array([1200.0, 300.0, -50.0, 0.0, 10.0])
     variance = np.array([1e4, 0.0, 400.0, 0.0, 25.0])

@@ -23,10 +23,11 @@ import tty
 from types import FrameType
 from typing import Self
 
+from snowplow_runtime.units import fahrenheit_to_celsius
+
 from .errors import ConfigError, RoadWatchError, SimulatorError
 from .frame_encoder import corrupt_frame, encode_temperatures
 from .frame_layout import DEFAULT_LAYOUT, FrameLayout
-from .temperature_units import fahrenheit_to_celsius
 
 DEFAULT_RATE_HZ = 2.0
 DEFAULT_AIR_TEMPERATURE_F = 20.0

@@ -1,9 +1,10 @@
-"""Temperature unit conversions, the only place where °F appears (report §3.1, §3.2).
+"""Temperature units of a RoadWatch frame layout (report §3.1): °F or °C by name.
 
-The library works in °C internally (REP-103); the RoadWatch sensor and the applicator
-guidelines of report §3.2 (15 °F / 25 °F thresholds) use °F, so conversions happen at
-those edges only, through the helpers below.
+The library works in °C internally (REP-103); a layout may give its fields in °F, and
+these convert at that edge with the shared conversions of snowplow_runtime.units.
 """
+
+from snowplow_runtime.units import celsius_to_fahrenheit, fahrenheit_to_celsius
 
 from .errors import UnitError
 
@@ -20,16 +21,6 @@ _UNIT_ALIASES: dict[str, str] = {
     "°c": CELSIUS,
     "celsius": CELSIUS,
 }
-
-
-def fahrenheit_to_celsius(temperature_f: float) -> float:
-    """Convert an absolute temperature from °F to °C."""
-    return (temperature_f - 32.0) * 5.0 / 9.0
-
-
-def celsius_to_fahrenheit(temperature_c: float) -> float:
-    """Convert an absolute temperature from °C to °F."""
-    return temperature_c * 9.0 / 5.0 + 32.0
 
 
 def parse_temperature_unit(name: str) -> str:

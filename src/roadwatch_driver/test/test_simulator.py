@@ -39,7 +39,8 @@ def test_cli_prints_the_device_and_exits_zero_on_signal(tmp_path: Path,
         [sys.executable, '-m', 'roadwatch_driver.simulator', '--link', str(link),
          '--air-f', '10.4', '--pavement-c', '-3.5', '--rate', '40'],
         cwd=PACKAGE_ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        env=os.environ | {'PYTHONPATH': str(PACKAGE_ROOT)})
+        env=os.environ | {'PYTHONPATH': os.pathsep.join(
+            [str(PACKAGE_ROOT), os.environ.get('PYTHONPATH', '')])})
     try:
         assert process.stdout.readline().strip() == str(link)
         assert link.is_symlink()
