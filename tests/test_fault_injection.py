@@ -125,39 +125,36 @@ def is_fault(status: DiagnosticStatus) -> bool:
 
 
 def wait_for_status(arrays: Callable[[], list[DiagnosticArray]], prefix: str, since: int,
-                    fault: bool, timeout_s: float) -> DiagnosticStatus:
-    """The first status of `prefix` in `arrays()[since:]` that is a fault (WARN/ERROR) or,
-    with `fault` false, OK; fails the test after `timeout_s`."""
+                    matches: Callable[[DiagnosticStatus], bool], what: str,
+                    timeout_s: float) -> DiagnosticStatus:
+    """The first status of `prefix` in `arrays()[since:]` that `matches`; fails the test,
+    naming `what` was awaited, after `timeout_s`."""
     def first() -> DiagnosticStatus | None:
-        found = [s for s in statuses(arrays()[since:], prefix)
-                 if (is_fault(s) if fault else s.level == DiagnosticStatus.OK)]
+        found = [s for s in statuses(arrays()[since:], prefix) if matches(s)]
         return found[0] if found else None
 
     wait_until(lambda: first() is not None, timeout_s)
     status = first()
     if status is None:
         seen = [(s.level, s.message) for s in statuses(arrays()[since:], prefix)][-5:]
-        pytest.fail(f'{prefix}: no {"WARN/ERROR" if fault else "OK"} status within '
-                    f'{timeout_s:g} s; the last ones: {seen}')
+        pytest.fail(f'{prefix}: no {what} within {timeout_s:g} s; the last ones: {seen}')
     return status
+
+
+def wait_for_ok(arrays: Callable[[], list[DiagnosticArray]], prefix: str, since: int,
+                timeout_s: float) -> DiagnosticStatus:
+    """The first OK status of `prefix` in `arrays()[since:]`."""
+    return wait_for_status(arrays, prefix, since, lambda s: s.level == DiagnosticStatus.OK,
+                           'OK status', timeout_s)
 
 
 def fault_saying(arrays: Callable[[], list[DiagnosticArray]], prefix: str, since: int,
                  words: str, timeout_s: float) -> DiagnosticStatus:
     """The first WARN/ERROR status of `prefix` in `arrays()[since:]` whose message has
-    `words`; fails the test after `timeout_s`."""
-    def first() -> DiagnosticStatus | None:
-        found = [s for s in statuses(arrays()[since:], prefix)
-                 if is_fault(s) and words in s.message]
-        return found[0] if found else None
-
-    wait_until(lambda: first() is not None, timeout_s)
-    status = first()
-    if status is None:
-        seen = [(s.level, s.message) for s in statuses(arrays()[since:], prefix)][-5:]
-        pytest.fail(f'{prefix}: no WARN/ERROR status saying {words!r} within {timeout_s:g} s;'
-                    f' the last ones: {seen}')
-    return status
+    `words`."""
+    return wait_for_status(arrays, prefix, since,
+                           lambda s: is_fault(s) and words in s.message,
+                           f'WARN/ERROR status saying {words!r}', timeout_s)
 
 
 def arrived_since(drive: SimulatedDrive, topic: str, since_s: float,
@@ -192,7 +189,7 @@ def assert_recovered(drive: SimulatedDrive, since: int, since_s: float) -> None:
                           RECOVERY_S), f'nothing good on {topic} since the fault ended'
     prefixes = [f'{name}:' for name in NAMES if name != 'controller_node']
     for prefix in (*prefixes, LAW, RELAY_FEEDBACK):
-        wait_for_status(arrays, prefix, since, fault=False, timeout_s=RECOVERY_S)
+        wait_for_ok(arrays, prefix, since, RECOVERY_S)
     assert not silent_nodes(drive, within_s=2.5), silent_nodes(drive, within_s=2.5)
     late = relay_overruns(drive.messages(STATE), drive.messages(COMMAND))
     assert not late, f'relay ON past the watchdog after the last ON command at {late[:5]}'
@@ -323,7 +320,7 @@ def test_a_clock_jump_stops_the_applicator_and_control_resumes(on_sim_time):
         since = len(arrays())
         clock.jump(30.0)
         fault_saying(arrays, LAW, since, 'clock went forward', 5)
-        wait_for_status(arrays, LAW, len(arrays()), False, 10)
+        wait_for_ok(arrays, LAW, len(arrays()), 10)
         assert probe.wait_for(lambda: applicator_on(probe), 5)
 
         since, jumped = len(arrays()), time.monotonic()
@@ -333,7 +330,7 @@ def test_a_clock_jump_stops_the_applicator_and_control_resumes(on_sim_time):
             'the applicator was not stopped when the clock went back'
         fault_saying(arrays, LAW, since, 'clock went back', 5)
         assert probe.wait_for(lambda: applicator_on(probe), 10), 'control did not resume'
-        wait_for_status(arrays, LAW, len(arrays()), False, 10)
+        wait_for_ok(arrays, LAW, len(arrays()), 10)
     finally:
         road.stop()
         clock.stop()
