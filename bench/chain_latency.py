@@ -4,9 +4,12 @@
 
 This process publishes simulated raw batches on /friction_wheel/samples in real time
 and receives /friction/estimate from the installed steering_compensation_node and
-filter_node. For each batch it prints the time from the raw batch leaving here to its
-estimate arriving back (both on this process's clock), i.e. beyond the batch's own
-duration, which the DAQ spends filling it.
+filter_node. For each batch it prints, beyond the batch's own duration (which the DAQ
+spends filling it), the time from the raw batch leaving here to its estimate
+- leaving filter_node: the middleware's source timestamp of the estimate, i.e. what the
+  chain adds;
+- arriving back here: the middleware's reception timestamp, which adds the last hop.
+All three times are on the system clock of this one machine.
 """
 
 from __future__ import annotations
@@ -38,11 +41,17 @@ def main() -> int:
     period = args.batch_size / simulator.scenario.sample_rate_hz
     nodes = [start('friction_sensing', name) for name in
              ('steering_compensation_node', 'filter_node')]
-    sent: dict[int, float] = {}
+    sent: dict[int, int] = {}
+    """first_sequence -> publish time (system clock, ns)"""
+    timestamps: list[tuple[int, int, int]] = []
+    """(first_sequence, source, received) of each estimate (system clock, ns)"""
     try:
         with TopicProbe('latency_probe') as probe:
-            probe.record(ESTIMATE, FrictionEstimate,
-                         QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
+            probe.node.create_subscription(
+                FrictionEstimate, ESTIMATE,
+                lambda msg, info: timestamps.append(
+                    (msg.first_sequence, info['source_timestamp'], info['received_timestamp'])),
+                QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
             raw = probe.publisher('/friction_wheel/samples', WheelSamples,
                                   qos_profile_sensor_data)
             graph = probe.node
@@ -61,20 +70,21 @@ def main() -> int:
                 msg.header.stamp = graph.get_clock().now().to_msg()
                 next_send += period
                 time.sleep(max(0.0, next_send - time.monotonic()))
-                sent[sequence] = time.monotonic()
+                sent[sequence] = time.time_ns()
                 raw.publish(msg)
                 sequence += len(batch)
             probe.wait_for(lambda: False, 1.0)
-            received = probe.timed_messages(ESTIMATE)
     finally:
         codes = [interrupt(node)[0] for node in nodes]
-    latency_ms = np.array([1e3 * (t - sent[m.first_sequence]) for t, m in received
-                           if m.first_sequence in sent])
+    latency_ms = 1e-6 * np.array([(source - sent[first], received - sent[first])
+                                  for first, source, received in timestamps if first in sent])
     warm = latency_ms[round(2.0 / period):]  # skip the first 2 s (imports, discovery)
     print(f'steering_compensation_node -> filter_node, batches of {args.batch_size} '
           f'({1e3 * period:.1f} ms), {len(warm)} batches after warm-up, exit codes {codes}')
-    print(f'  raw batch out -> estimate in: median {np.median(warm):.2f} ms, '
-          f'p99 {np.percentile(warm, 99):.2f} ms, max {warm.max():.2f} ms')
+    for column, what in enumerate(('estimate leaves filter_node', 'estimate arrives here')):
+        print(f'  raw batch out -> {what}: median {np.median(warm[:, column]):.2f} ms, '
+              f'p99 {np.percentile(warm[:, column], 99):.2f} ms, '
+              f'max {warm[:, column].max():.2f} ms')
     print(f'  estimates received: {len(latency_ms)} of {len(sent)} batches sent')
     return 0
 

@@ -784,6 +784,9 @@ def variants(config: PipelineConfig) -> dict[str, PipelineConfig]:
         'no steering gate': replace(config, steering=replace(st, gate_force_n=0.0)),
         'steering gate at every speed': replace(
             config, steering=replace(st, gate_below_speed_mps=100.0)),
+        'steering gate below 11 m/s (24.6 mph)': replace(
+            config, steering=replace(st, gate_below_speed_mps=11.0)),
+        'steering gate 90 N': replace(config, steering=replace(st, gate_force_n=90.0)),
         'detector LRT 0.75 s / 45': replace(config, detector=lrt),
         'detector LRT 0.25 s / 30 (report-like)': replace(config, detector=report_detector),
         'detector cusum': replace(config, detector=replace(d, method='cusum')),

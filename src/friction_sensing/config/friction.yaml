@@ -76,7 +76,7 @@ steering_compensation_node:
     gate_force_n: 130.0               # [N] force not good while |correction| > this (strong
                                       #     steering transient; the accelerometer lags the
                                       #     slip angle, section 2.2); 0 = off
-    gate_below_speed_mps: 11.0        # [m/s] ... only below this speed (25 mph; at 50 mph
+    gate_below_speed_mps: 12.0        # [m/s] ... only below this speed (27 mph; at 50 mph
                                       #     body sway gated 2 s of straight ice, README.md)
     gate_hold_s: 0.25                 # [s] the gate stays closed this long after
 

@@ -69,7 +69,7 @@ class SteeringCompensationConfig:
     scale_prior_accel_std_mps2: float = 0.05
     update_period_s: float = 0.02
     gate_force_n: float = 130.0
-    gate_below_speed_mps: float = 11.0
+    gate_below_speed_mps: float = 12.0
     gate_hold_s: float = 0.25
 
     def __post_init__(self) -> None:
