@@ -5,7 +5,9 @@ from __future__ import annotations
 import signal
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 import pytest
+from rclpy.duration import Duration
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Temperature
 
@@ -67,6 +69,40 @@ def test_relay_follows_commands_active_low_and_trips_its_watchdog(probe):
     finally:
         code, output = interrupt(proc)
     assert code == 0, output
+
+
+def test_relay_ignores_a_stale_command_and_counts_it(probe):
+    probe.record('/diagnostics', DiagnosticArray, 50)
+    proc = relay()
+    try:
+        assert probe.wait_for(lambda: latest_state(probe) is not None, 20), 'no state'
+        commands = probe.publisher('/applicator/command', ApplicationCommand, COMMAND_QOS)
+        # one command only: wait for the relay, not just this probe's own recorder
+        assert probe.wait_for(lambda: commands.get_subscription_count() >= 2, 10)
+        now = probe.node.get_clock().now()
+        stale = ApplicationCommand(apply=True)
+        stale.header.stamp = (now - Duration(seconds=5.0)).to_msg()
+        commands.publish(stale)
+        assert probe.wait_for(lambda: stale_count(probe) == 1, 5), 'stale command not counted'
+        assert not latest_state(probe).applicator_on
+        fresh = ApplicationCommand(apply=True)
+        fresh.header.stamp = probe.node.get_clock().now().to_msg()
+        commands.publish(fresh)
+        assert probe.wait_for(lambda: latest_state(probe).applicator_on, 5), 'fresh ON ignored'
+    finally:
+        code, output = interrupt(proc)
+    assert code == 0, output
+    assert 'ignored a stale ON command, 5.0' in output, output
+
+
+def stale_count(probe: TopicProbe) -> int | None:
+    """`stale_commands` of the relay's newest status on /diagnostics."""
+    for array in reversed(probe.messages('/diagnostics')):
+        for status in array.status:
+            values = {v.key: v.value for v in status.values}
+            if 'stale_commands' in values:
+                return int(values['stale_commands'])
+    return None
 
 
 @pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGTERM])

@@ -18,6 +18,9 @@ from node_processes import executable, finish, interrupt, start
 from topic_probe import TopicProbe
 
 RELIABLE_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
+BEST_EFFORT_DEEP = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
+"""The node's best-effort stream, with a history deep enough that a busy test process takes
+every batch (the sensor-data profile keeps 5, 125 ms of batches)."""
 TOPIC = '/friction_wheel/samples'
 
 
@@ -48,7 +51,7 @@ def diagnostics_values(probe: TopicProbe) -> dict[str, str]:
 
 def test_sim_stream_is_contiguous_and_flag_free():
     with TopicProbe('daq_probe') as probe:
-        probe.record(TOPIC, WheelSamples, qos_profile_sensor_data)
+        probe.record(TOPIC, WheelSamples, BEST_EFFORT_DEEP)
         proc = daq('sim.scenario:=long_dry_drive')
         try:
             assert probe.wait_for(lambda: len(probe.messages(TOPIC)) >= 120, 30)

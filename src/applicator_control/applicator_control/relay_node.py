@@ -17,6 +17,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from rclpy.time import Time
 
 from applicator_control.errors import ApplicatorControlError
 from applicator_control.qos import COMMAND_QOS, STATE_QOS
@@ -66,6 +67,7 @@ class RelayNode(Node):
         self._hardware_id = ' '.join([backend_name, *map(str, options.values())])
         self._last_published: RelayState | None = None
         self._commands = 0
+        self._stale_reported = 0
         self._publish(self._supervisor.start())  # RelayUnavailable propagates to main()
         self.get_logger().info(
             f'relay output on {self._hardware_id} is OFF; '
@@ -80,8 +82,22 @@ class RelayNode(Node):
         self.create_timer(period, self._watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _on_command(self, msg: ApplicationCommand) -> None:
+        """Apply a command. Its age is its stamp's on this node's clock (the controller and
+        the relay share the truck computer's clock, or /clock with use_sim_time); an
+        unstamped one (stamp 0, e.g. typed with `ros2 topic pub`) counts as fresh, and the
+        watchdog still ends it."""
         self._commands += 1
-        self._publish(self._supervisor.command(msg.apply))
+        stamp = Time.from_msg(msg.header.stamp)
+        age = 0.0 if stamp.nanoseconds == 0 else \
+            (self.get_clock().now() - stamp).nanoseconds * 1e-9
+        state = self._supervisor.command(msg.apply, age)
+        if state.stale_commands > self._stale_reported:
+            self._stale_reported = state.stale_commands
+            self.get_logger().warning(
+                f'ignored a stale {"ON" if msg.apply else "OFF"} command, {age:.3f} s old '
+                f'(watchdog {self._supervisor.watchdog_s} s); {state.stale_commands} so far',
+                throttle_duration_sec=1.0)
+        self._publish(state)
 
     def _tick(self) -> None:
         """Every state period of the node's clock: watchdog, state and report."""

@@ -5,6 +5,9 @@ output OFF whenever it cannot trust its commands:
 
 * watchdog: no command for longer than ``watchdog_s`` (counted from :meth:`start` until the
   first command) → OFF, and a fault is latched until a fresh command arrives;
+* a stale command, older than ``watchdog_s`` by its stamp when it arrives (a reliable
+  backlog delivered after the relay process or the link stalled), is counted and ignored:
+  it neither switches the output nor feeds the watchdog;
 * a backend exception while driving the output → one attempt to drive OFF, fault reported
   (and latched until a command succeeds);
 * :meth:`shutdown` → OFF and the output is released.
@@ -32,6 +35,8 @@ class RelayState:
     last_command_age_s: float | None
     fault: str
     backend: str
+    stale_commands: int = 0
+    """Commands ignored so far because they arrived older than the watchdog."""
 
 
 class RelaySupervisor:
@@ -56,6 +61,7 @@ class RelaySupervisor:
         self._watchdog_tripped = False
         self._level_known = True
         self._shut_down = False
+        self._stale_commands = 0
 
     @property
     def watchdog_s(self) -> float:
@@ -70,9 +76,13 @@ class RelaySupervisor:
         self._watch_from = self._clock()
         return self.snapshot()
 
-    def command(self, on: bool) -> RelayState:
-        """Apply a fresh command; clears a latched fault."""
+    def command(self, on: bool, age_s: float = 0.0) -> RelayState:
+        """Apply a command that is `age_s` old by its stamp; a fresh one clears a latched
+        fault, a stale one (older than the watchdog) is counted and ignored."""
         self._require_running()
+        if age_s > self._watchdog_s:
+            self._stale_commands += 1
+            return self.snapshot()
         self._commanded = on
         self._last_command_at = self._watch_from = self._clock()
         self._watchdog_tripped = False
@@ -117,6 +127,7 @@ class RelaySupervisor:
             last_command_age_s=age,
             fault=self._fault,
             backend=self._backend.name,
+            stale_commands=self._stale_commands,
         )
 
     def _drive(self, on: bool) -> None:

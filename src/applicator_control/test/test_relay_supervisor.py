@@ -128,3 +128,23 @@ def test_not_started_and_bad_watchdog(clock):
         supervisor.tick()
     with pytest.raises(ConfigurationError):
         RelaySupervisor(SimRelay(clock=clock), watchdog_s=0.0)
+
+
+def test_a_stale_command_is_counted_and_ignored(clock):
+    supervisor, relay = started(clock)
+    state = supervisor.command(True, age_s=1.5)  # older than the 1 s watchdog
+    assert not state.applicator_on and not state.commanded_on and state.stale_commands == 1
+    assert state.last_command_age_s is None
+    clock.now += 0.9
+    state = supervisor.tick()  # the stale command did not feed the watchdog
+    assert state.fault == ''
+    clock.now += 0.2
+    assert supervisor.tick().fault.startswith('watchdog')
+    state = supervisor.command(True, age_s=1.0)  # at the limit: still fresh
+    assert state.applicator_on and state.fault == '' and state.stale_commands == 1
+    state = supervisor.command(False, age_s=2.0)  # a stale OFF is ignored as well ...
+    assert state.applicator_on and state.stale_commands == 2
+    clock.now += 1.01
+    assert not supervisor.tick().applicator_on  # ... and the watchdog still ends the ON
+    # output levels, active low: OFF at start, OFF on the trip, ON, OFF on the trip
+    assert [level for _, level in relay.timeline] == [True, True, False, True]
