@@ -8,7 +8,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
 from rclpy.duration import Duration
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import Temperature
 
 from applicator_control.qos import COMMAND_QOS, ESTIMATE_QOS, EVENT_QOS, STATE_QOS
@@ -93,6 +93,53 @@ def test_relay_ignores_a_stale_command_and_counts_it(probe):
         code, output = interrupt(proc)
     assert code == 0, output
     assert 'ignored a stale ON command, 5.0' in output, output
+
+
+@pytest.fixture
+def every_state():
+    """A probe that keeps every relay state (the latched STATE_QOS keeps only the last)."""
+    with TopicProbe('backlog_probe') as p:
+        p.record('/applicator/state', ApplicatorState,
+                 QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+        yield p
+
+
+def test_a_backlog_after_a_stall_does_not_switch_the_relay_on(every_state):
+    """Stopped (SIGSTOP) while ON, the relay misses the switch to OFF; on SIGCONT its
+    reader delivers the last 10 commands, the oldest still ON: the output must not follow
+    them back ON."""
+    probe = every_state
+    proc = relay()
+    try:
+        assert probe.wait_for(lambda: latest_state(probe) is not None, 20), 'no state'
+        commands = probe.publisher('/applicator/command', ApplicationCommand, COMMAND_QOS)
+        assert probe.wait_for(lambda: commands.get_subscription_count() >= 1, 10)
+
+        def send(apply: bool, seconds: float) -> None:
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                command = ApplicationCommand(apply=apply)
+                command.header.stamp = probe.node.get_clock().now().to_msg()
+                commands.publish(command)
+                time.sleep(0.2)  # the controller's heartbeat
+
+        send(True, 1.0)
+        assert probe.wait_for(lambda: latest_state(probe).applicator_on, 5), 'not ON'
+        proc.send_signal(signal.SIGSTOP)
+        send(True, 0.6)   # 3 ON commands the stopped relay does not take ...
+        send(False, 1.4)  # ... then 7 OFF: its reader keeps the last 10 (COMMAND_QOS)
+        resumed = len(probe.messages('/applicator/state'))
+        proc.send_signal(signal.SIGCONT)
+        send(False, 1.0)
+        after = probe.messages('/applicator/state')[resumed:]
+        assert after and not after[-1].applicator_on
+        assert not any(state.applicator_on for state in after), \
+            'the relay switched ON again from stale commands after the stall'
+    finally:
+        proc.send_signal(signal.SIGCONT)
+        code, output = interrupt(proc)
+    assert code == 0, output
+    assert 'ignored a stale ON command' in output, output
 
 
 def stale_count(probe: TopicProbe) -> int | None:
