@@ -6,6 +6,7 @@ import signal
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
+from graph_runner import latest_status
 import pytest
 from rclpy.duration import Duration
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
@@ -79,15 +80,10 @@ def test_relay_ignores_a_stale_command_and_counts_it(probe):
         commands = probe.publisher('/applicator/command', ApplicationCommand, COMMAND_QOS)
         # one command only: wait for the relay, not just this probe's own recorder
         assert probe.wait_for(lambda: commands.get_subscription_count() >= 2, 10)
-        now = probe.node.get_clock().now()
-        stale = ApplicationCommand(apply=True)
-        stale.header.stamp = (now - Duration(seconds=5.0)).to_msg()
-        commands.publish(stale)
+        commands.publish(stamped(probe, True, age_s=5.0))
         assert probe.wait_for(lambda: stale_count(probe) == 1, 5), 'stale command not counted'
         assert not latest_state(probe).applicator_on
-        fresh = ApplicationCommand(apply=True)
-        fresh.header.stamp = probe.node.get_clock().now().to_msg()
-        commands.publish(fresh)
+        commands.publish(stamped(probe, True))
         assert probe.wait_for(lambda: latest_state(probe).applicator_on, 5), 'fresh ON ignored'
     finally:
         code, output = interrupt(proc)
@@ -118,9 +114,7 @@ def test_a_backlog_after_a_stall_does_not_switch_the_relay_on(every_state):
         def send(apply: bool, seconds: float) -> None:
             end = time.monotonic() + seconds
             while time.monotonic() < end:
-                command = ApplicationCommand(apply=apply)
-                command.header.stamp = probe.node.get_clock().now().to_msg()
-                commands.publish(command)
+                commands.publish(stamped(probe, apply))
                 time.sleep(0.2)  # the controller's heartbeat
 
         send(True, 1.0)
@@ -142,14 +136,19 @@ def test_a_backlog_after_a_stall_does_not_switch_the_relay_on(every_state):
     assert 'ignored a stale ON command' in output, output
 
 
+def stamped(probe: TopicProbe, apply: bool, age_s: float = 0.0) -> ApplicationCommand:
+    """A command stamped `age_s` before now on the probe's clock."""
+    command = ApplicationCommand(apply=apply)
+    command.header.stamp = (probe.node.get_clock().now() - Duration(seconds=age_s)).to_msg()
+    return command
+
+
 def stale_count(probe: TopicProbe) -> int | None:
     """`stale_commands` of the relay's newest status on /diagnostics."""
-    for array in reversed(probe.messages('/diagnostics')):
-        for status in array.status:
-            values = {v.key: v.value for v in status.values}
-            if 'stale_commands' in values:
-                return int(values['stale_commands'])
-    return None
+    status = latest_status(probe.messages('/diagnostics'), 'relay_node:')
+    if status is None:
+        return None
+    return int({v.key: v.value for v in status.values}['stale_commands'])
 
 
 @pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGTERM])

@@ -67,7 +67,6 @@ class RelayNode(Node):
         self._hardware_id = ' '.join([backend_name, *map(str, options.values())])
         self._last_published: RelayState | None = None
         self._commands = 0
-        self._stale_reported = 0
         self._publish(self._supervisor.start())  # RelayUnavailable propagates to main()
         self.get_logger().info(
             f'relay output on {self._hardware_id} is OFF; '
@@ -91,8 +90,7 @@ class RelayNode(Node):
         age = 0.0 if stamp.nanoseconds == 0 else \
             (self.get_clock().now() - stamp).nanoseconds * 1e-9
         state = self._supervisor.command(msg.apply, age)
-        if state.stale_commands > self._stale_reported:
-            self._stale_reported = state.stale_commands
+        if state.stale_commands > self._last_published.stale_commands:
             self.get_logger().warning(
                 f'ignored a stale {"ON" if msg.apply else "OFF"} command, {age:.3f} s old '
                 f'(watchdog {self._supervisor.watchdog_s} s); {state.stale_commands} so far',
