@@ -144,13 +144,11 @@ def test_zero_offset_service_removes_the_sensor_offsets(tmp_path):
         proc = daq(f'sim.scenario:={standstill}', 'sim.sensor_offsets_v:=[0.2, 0.1, -0.1, 0.0]',
                    'zero_offset_window_s:=1.0')
         try:
-            client = probe.node.create_client(Trigger, '/daq_node/zero_offset')
-            assert client.wait_for_service(timeout_sec=30)
             assert probe.wait_for(lambda: len(probe.messages(TOPIC)) >= 60, 30)
             before = samples(probe.messages(TOPIC)[-40:])['force'].mean()
-            future = client.call_async(Trigger.Request())
-            assert probe.wait_for(future.done, 10)
-            assert future.result().success, future.result().message
+            # zeroing twice at standstill gives the same offsets, so a resend is harmless
+            response = probe.call(Trigger, '/daq_node/zero_offset', Trigger.Request())
+            assert response.success, response.message
             count = len(probe.messages(TOPIC))  # skip what was in flight at the response
             assert probe.wait_for(lambda: len(probe.messages(TOPIC)) >= count + 80, 15)
             after = probe.messages(TOPIC)[-40:]

@@ -10,7 +10,7 @@ from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter
 
-from node_processes import finish, interrupt, start, wait_until
+from node_processes import finish, interrupt, start
 from topic_probe import TopicProbe
 
 START_UP_CASES = [
@@ -49,12 +49,8 @@ def test_a_bad_runtime_change_is_rejected_and_the_node_keeps_running(package, no
     proc = start(package, node)
     try:
         with TopicProbe('parameter_probe') as probe:
-            client = probe.node.create_client(SetParameters, f'/{node}/set_parameters')
-            assert client.wait_for_service(timeout_sec=30)
             request = SetParameters.Request(parameters=[parameter.to_parameter_msg()])
-            future = client.call_async(request)
-            assert probe.wait_for(future.done, 10)
-            result = future.result().results[0]
+            result = probe.call(SetParameters, f'/{node}/set_parameters', request).results[0]
             assert not result.successful
             assert result.reason, 'a rejected change must say why'
             assert proc.poll() is None, 'the node must survive a rejected change'
@@ -68,14 +64,11 @@ def test_a_good_runtime_change_is_accepted():
     proc = start('friction_sensing', 'change_detector_node')
     try:
         with TopicProbe('parameter_probe') as probe:
-            client = probe.node.create_client(SetParameters, '/change_detector_node/'
-                                              'set_parameters')
-            assert client.wait_for_service(timeout_sec=30)
             value = ParameterMsg(name='mu_threshold',
                                  value=Parameter('x', value=0.55).to_parameter_msg().value)
-            future = client.call_async(SetParameters.Request(parameters=[value]))
-            assert wait_until(future.done, 10)
-            assert future.result().results[0].successful, future.result().results[0].reason
+            result = probe.call(SetParameters, '/change_detector_node/set_parameters',
+                                SetParameters.Request(parameters=[value])).results[0]
+            assert result.successful, result.reason
     finally:
         code, out = interrupt(proc)
     assert code == 0, out

@@ -65,11 +65,9 @@ def test_every_truck_parameter_is_declared_and_applied(package, name):
     proc = start(package, name, '--ros-args', '--params-file', str(TRUCK), *overrides)
     try:
         with TopicProbe('truck_probe') as probe:
-            client = probe.node.create_client(GetParameters, f'/{name}/get_parameters')
-            assert client.wait_for_service(timeout_sec=30), proc.poll()
-            future = client.call_async(GetParameters.Request(names=list(expected)))
-            assert probe.wait_for(future.done, 10)
-            values = [parameter_value_to_python(v) for v in future.result().values]
+            response = probe.call(GetParameters, f'/{name}/get_parameters',
+                                  GetParameters.Request(names=list(expected)))
+            values = [parameter_value_to_python(v) for v in response.values]
     finally:
         code, out = interrupt(proc)
     assert code == 0, out

@@ -73,6 +73,24 @@ class TopicProbe:
             time.sleep(0.02)
         return predicate()
 
+    def call(self, service_type: type, service: str, request: Any,
+             timeout: float = 30.0, resend_after: float = 3.0) -> Any:
+        """Call `service` and return its response; for idempotent requests only.
+
+        A server can see a request before it has matched the client's response reader,
+        and the response is then lost (ros2/rmw_cyclonedds#74, ros2/rmw_fastrtps#238):
+        so the request is sent again every `resend_after` s until `timeout`.
+        """
+        client = self.node.create_client(service_type, service)
+        deadline = time.monotonic() + timeout
+        assert client.wait_for_service(timeout_sec=timeout), f'{service} never appeared'
+        while time.monotonic() < deadline:
+            future = client.call_async(request)
+            if self.wait_for(future.done, min(resend_after, deadline - time.monotonic())):
+                return future.result()
+            client.remove_pending_request(future)
+        raise AssertionError(f'{service} did not answer within {timeout} s')
+
     def close(self) -> None:
         rclpy.try_shutdown(context=self._context)
         self._thread.join(timeout=5)
