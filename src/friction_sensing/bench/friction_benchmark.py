@@ -21,7 +21,9 @@ Measures (report sections in brackets):
 6. ``throughput``: samples/s of the pipeline (and of each stage) and of the ``offline``
    command end to end, on one core;
 7. ``compare``: delay / false-alarm / RMSE of alternative filters and detectors (the
-   report's methods and the options added here), to justify the defaults.
+   report's methods and the options added here), to justify the defaults;
+8. ``causes``: false low-friction decisions at 20 mph with one cause at a time taken out
+   of the simulated drive, or handed to the compensation (what limits them).
 
 Run from the workspace root (see README.md):
 
@@ -55,7 +57,8 @@ from daq_driver.scenario import (  # noqa: E402
     load_scenario,
     resolve_scenario,
 )
-from daq_driver.wheel_simulator import SimBatch, simulate  # noqa: E402
+from daq_driver.surfaces import SURFACE_FRICTION  # noqa: E402
+from daq_driver.wheel_simulator import SimBatch, WheelParameters, simulate  # noqa: E402
 from friction_sensing.change_detector import ChangeDetector  # noqa: E402
 from friction_sensing.config_loader import load_pipeline_config  # noqa: E402
 from friction_sensing.offline import main as offline_main  # noqa: E402
@@ -565,16 +568,18 @@ class FalseResult:
 def false_section(
     config: PipelineConfig, seeds: int, duration_s: float,
     speeds: Sequence[int] = SPEEDS_MPH, ice_seeds: int | None = None, keep_s: float = 600.0,
+    dry_base: Scenario | None = None, wheel: WheelParameters | None = None,
 ) -> FalseResult:
+    """`dry_base` replaces long_dry_drive and `wheel` the simulator's parameters."""
     fs = config.sample_rate_hz
-    base = scenario('long_dry_drive').with_duration(duration_s)
+    base = (dry_base or scenario('long_dry_drive')).with_duration(duration_s)
     per_speed = {}
     steady = []
     for mph in speeds:
         count = 0
         low_share = []
         for seed in range(seeds):
-            sim = simulate(at_speed(base, mph), seed=500 + 31 * seed + mph)
+            sim = simulate(at_speed(base, mph), seed=500 + 31 * seed + mph, params=wheel)
             out = run_pipeline(config, sim)
             count += len(rising_edges(out.low))
             low_share.append(out.low.mean())
@@ -814,6 +819,57 @@ def compare_section(config: PipelineConfig, seeds: int, duration_s: float) -> No
                  'false/h by speed', 'ice 1->0'], rows))
 
 
+# --------------------------------------------------------------------------- 8. causes
+
+
+def simulator_steering_scale(sc: Scenario, wheel: WheelParameters, mph: float) -> float:
+    """d F_lat / d a_y [N/(m/s^2)] of the simulator on dry asphalt: the path curvature
+    a_y / v^2 changes the slip angle by lever * a_y / v^2 (section 2.2)."""
+    v = mph_to_mps(mph)
+    return (SURFACE_FRICTION['dry_asphalt'] * sc.normal_force_n * wheel.slip_sensitivity
+            * wheel.wheel_lever_m / (wheel.slip_angle_rad * v * v))
+
+
+def causes_section(config: PipelineConfig, seeds: int, duration_s: float,
+                   mph: int = 20) -> None:
+    """False decisions at `mph` with one cause taken out of long_dry_drive at a time."""
+    print(f'\n== 8. What the false decisions at {mph} mph come from ({seeds} seeds x '
+          f'{duration_s / 3600:.1f} h of long_dry_drive per row) ==')
+    dry = scenario('long_dry_drive')
+    steady_speed = replace(dry, speed_changes=())
+    wheel = WheelParameters()
+    fast_accel = replace(wheel, vehicle_response_hz=6.0)
+    no_sway = replace(wheel, body_sway_std_mps2=0.0)
+    st = config.steering
+    true_scale = simulator_steering_scale(dry, wheel, mph)
+    fixed_steering = replace(st, initial_scale_n_per_mps2=true_scale,
+                             scale_prior_accel_std_mps2=1.0e3)
+    fixed = replace(config, steering=fixed_steering)
+    fixed_no_gate = replace(config, steering=replace(fixed_steering, gate_force_n=0.0))
+    rows_in = [
+        ('default', config, dry, wheel),
+        ('no lane changes', config, replace(dry, lane_changes=()), wheel),
+        ('no manoeuvres, no bumps (rough road only)', config,
+         replace(dry, lane_changes=(), curves=(), speed_changes=(), bumps=()), wheel),
+        (f'accelerometer response 6 Hz (simulator {wheel.vehicle_response_hz:g} Hz)',
+         config, dry, fast_accel),
+        (f'no speed changes (constant {mph} mph)', config, steady_speed, wheel),
+        ('... and no body sway in the accelerometer', config, steady_speed, no_sway),
+        (f'... and the scale fixed at the simulator\'s {true_scale:.0f} N/(m/s^2)',
+         fixed, steady_speed, no_sway),
+        ('no speed changes, the simulator\'s scale, with body sway', fixed, steady_speed,
+         wheel),
+        ('... and no steering gate', fixed_no_gate, steady_speed, wheel),
+    ]
+    rows = []
+    for name, variant, base, params in rows_in:
+        result = false_section(variant, seeds, duration_s, (mph,), ice_seeds=0, keep_s=0.0,
+                               dry_base=base, wheel=params)
+        count, hours, share = result.per_speed[mph]
+        rows.append([name, count, f'{count / hours:.1f}', f'{100 * share:.3f}'])
+    print(table(['long_dry_drive variant', 'false', 'per hour', '% time low'], rows))
+
+
 # --------------------------------------------------------------------------- main
 
 
@@ -826,7 +882,8 @@ def _parser() -> argparse.ArgumentParser:
                         help='ROS 2 parameters file (default: config/friction.yaml)')
     parser.add_argument('--seeds', type=int, help='seeds per transition and speed')
     parser.add_argument('--dry-hours', type=float, help='hours of dry driving per speed and seed')
-    parser.add_argument('--sections', default='snr,step,delay,false,rmse,throughput,compare',
+    parser.add_argument('--sections',
+                        default='snr,step,delay,false,rmse,throughput,compare,causes',
                         help='comma-separated sections to run')
     parser.add_argument('--no-plots', action='store_true')
     return parser
@@ -870,6 +927,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
     if 'compare' in sections:
         compare_section(config, 2 if args.quick else 4, 600.0 if args.quick else 1200.0)
+    if 'causes' in sections:
+        causes_section(config, dry_seeds, dry_s)
     _print_targets(summary)
     print(f'\nbenchmark time {time.perf_counter() - started:.0f} s')
     return 0

@@ -16,9 +16,10 @@ The lag and the scale are updated every ``update_period_s`` (at absolute sample 
 that are multiples of the period, from co-moments of those samples) and held in
 between, which the report allows (section 1.4.3: the delay may be updated less often).
 
-Manoeuvre gate: the lateral accelerometer reaches the force only through the truck's
-yaw/roll response, so during a strong steering transient the linear compensation leaves
-a residual of the order of the correction's rate times that lag. Where the correction
+Manoeuvre gate: during a strong steering transient the linear compensation leaves a
+residual: the accelerometer lags the slip angle (the truck's yaw/roll response), and the
+body sway it measures, which the force does not see, is subtracted with the scale
+(README.md, the benchmark's ``causes`` section). Where the correction
 |s * a| exceeds ``gate_force_n``, and for ``gate_hold_s`` after, the samples are returned
 as not good (the filter then holds its estimate; ``gate_force_n = 0`` disables this). The
 limit is a force, not a share of the measured force: on ice the force level falls with mu
