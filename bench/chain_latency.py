@@ -41,10 +41,9 @@ def main() -> int:
     period = args.batch_size / simulator.scenario.sample_rate_hz
     nodes = [start('friction_sensing', name) for name in
              ('steering_compensation_node', 'filter_node')]
-    sent: dict[int, int] = {}
-    """first_sequence -> publish time (system clock, ns)"""
+    sent: dict[int, int] = {}  # first_sequence -> publish time (system clock, ns)
+    # (first_sequence, source, received) of each estimate (system clock, ns)
     timestamps: list[tuple[int, int, int]] = []
-    """(first_sequence, source, received) of each estimate (system clock, ns)"""
     try:
         with TopicProbe('latency_probe') as probe:
             probe.node.create_subscription(

@@ -154,6 +154,12 @@ def latest_status(arrays: Sequence[DiagnosticArray], prefix: str) -> DiagnosticS
     return None
 
 
+def latest_values(arrays: Sequence[DiagnosticArray], prefix: str) -> dict[str, str]:
+    """The key/value pairs of ``latest_status(arrays, prefix)`` ({} while there is none)."""
+    status = latest_status(arrays, prefix)
+    return {} if status is None else {kv.key: kv.value for kv in status.values}
+
+
 class NodeExitError(RuntimeError):
     """A node of the graph exited while the drive was running."""
 
@@ -212,13 +218,11 @@ class SimulatedDrive:
             exits = {name: interrupt(self._procs[name]) for name in order if name in self._procs}
             if self._probe is not None:
                 recorded = {topic: self._probe.messages(topic) for topic in RECORDED}
-                status = latest_status(recorded[DIAGNOSTICS], 'controller_node')
                 self.run = GraphRun(
                     samples=recorded[SAMPLES], estimates=recorded[ESTIMATE],
                     states=recorded[STATE], commands=recorded[COMMAND], events=recorded[EVENT],
                     pavement=recorded[PAVEMENT],
-                    controller_status={} if status is None
-                    else {kv.key: kv.value for kv in status.values},
+                    controller_status=latest_values(recorded[DIAGNOSTICS], 'controller_node'),
                     exits=exits)
             if isinstance(exc, NodeExitError):
                 exc.add_note('\n'.join(f'--- {name} exited with {code}:\n{output}'

@@ -6,7 +6,7 @@ import signal
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
-from graph_runner import latest_status
+from graph_runner import latest_values
 import pytest
 from rclpy.duration import Duration
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
@@ -81,7 +81,8 @@ def test_relay_ignores_a_stale_command_and_counts_it(probe):
         # one command only: wait for the relay, not just this probe's own recorder
         assert probe.wait_for(lambda: commands.get_subscription_count() >= 2, 10)
         commands.publish(stamped(probe, True, age_s=5.0))
-        assert probe.wait_for(lambda: stale_count(probe) == 1, 5), 'stale command not counted'
+        assert probe.wait_for(lambda: stale_commands(probe) == '1', 5), \
+            'stale command not counted'
         assert not latest_state(probe).applicator_on
         commands.publish(stamped(probe, True))
         assert probe.wait_for(lambda: latest_state(probe).applicator_on, 5), 'fresh ON ignored'
@@ -143,12 +144,9 @@ def stamped(probe: TopicProbe, apply: bool, age_s: float = 0.0) -> ApplicationCo
     return command
 
 
-def stale_count(probe: TopicProbe) -> int | None:
+def stale_commands(probe: TopicProbe) -> str | None:
     """`stale_commands` of the relay's newest status on /diagnostics."""
-    status = latest_status(probe.messages('/diagnostics'), 'relay_node:')
-    if status is None:
-        return None
-    return int({v.key: v.value for v in status.values}['stale_commands'])
+    return latest_values(probe.messages('/diagnostics'), 'relay_node:').get('stale_commands')
 
 
 @pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGTERM])

@@ -6,6 +6,7 @@ import math
 import subprocess
 
 from diagnostic_msgs.msg import DiagnosticArray
+from graph_runner import latest_values
 import numpy as np
 import pytest
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
@@ -42,11 +43,7 @@ def samples(batches: list[WheelSamples]) -> dict[str, np.ndarray]:
 
 
 def diagnostics_values(probe: TopicProbe) -> dict[str, str]:
-    for array in reversed(probe.messages('/diagnostics')):
-        for status in array.status:
-            if status.name.startswith('daq_node'):
-                return {kv.key: kv.value for kv in status.values}
-    return {}
+    return latest_values(probe.messages('/diagnostics'), 'daq_node')
 
 
 def test_sim_stream_is_contiguous_and_flag_free():

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from graph_runner import latest_status
 import pytest
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Temperature
@@ -37,11 +38,7 @@ def driver(port: str, *params: str):
 
 
 def status(probe: TopicProbe) -> DiagnosticStatus | None:
-    for array in reversed(probe.messages('/diagnostics')):
-        for item in array.status:
-            if item.name.startswith('roadwatch_node'):
-                return item
-    return None
+    return latest_status(probe.messages('/diagnostics'), 'roadwatch_node')
 
 
 def values(item: DiagnosticStatus) -> dict[str, str]:
