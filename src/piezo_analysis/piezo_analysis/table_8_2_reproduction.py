@@ -91,9 +91,11 @@ def _true_sliding_start(two_a: float, slip_rad: float, theta: float, skew: float
     return float(x[leaving[0]]) if leaving.size else two_a
 
 
-def _run_trace(tyre: SyntheticTyre, run: ReportRun | None, surface: str, weight_lb: int,
-               slip_deg: float, timing: TraceTiming, noise_v: float,
-               rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+def synthetic_run_trace(tyre: SyntheticTyre, run: ReportRun | None, surface: str,
+                        weight_lb: int, slip_deg: float, timing: TraceTiming, noise_v: float,
+                        rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """(time [s], voltage [V]) of a synthetic run of the tyre; `run` (None: zero slip)
+    gives the sign of the lateral signal."""
     fz = wheel_vertical_force_n(pound_force_to_newtons(weight_lb))
     two_a = tyre.contact_length_m[weight_lb]
     sign = tyre.lateral_sign(run) if run is not None else -1.0
@@ -127,12 +129,13 @@ def reproduce_table_8_2(noise_v: float = 0.002, seed: int = 0, revolutions: int 
     per_run: dict[ReportRun, list[PatchResult]] = {}
     for setup in dict.fromkeys((r.surface, r.weight_lb) for r in REPORT_RUNS):
         surface, weight = setup
-        t, v = _run_trace(tyre, None, surface, weight, 0.0, timing, noise_v, rng)
+        t, v = synthetic_run_trace(tyre, None, surface, weight, 0.0, timing, noise_v, rng)
         zero_slip = fit_reference_profile(t, v)
         params = AnalysisParams(zero_slip=zero_slip,
                                 fz_n=wheel_vertical_force_n(pound_force_to_newtons(weight)))
         for run in (r for r in REPORT_RUNS if (r.surface, r.weight_lb) == setup):
-            t, v = _run_trace(tyre, run, surface, weight, run.slip_deg, timing, noise_v, rng)
+            t, v = synthetic_run_trace(tyre, run, surface, weight, run.slip_deg, timing,
+                                       noise_v, rng)
             per_run[run] = [r for r in analyze_trace(t, v, params) if r.status is PatchStatus.OK]
     carpet = [r for r in REPORT_RUNS if r.surface == "carpet"]
     slip_map = calibrate_slip_map([_mean(per_run[r], "alpha_v_per_m") for r in carpet],
