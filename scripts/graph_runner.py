@@ -275,6 +275,10 @@ class SimulatedDrive:
         """(arrival time, message) of everything recorded on `topic` so far."""
         return self._probe.timed_messages(topic)
 
+    def message_infos(self, topic: str) -> list[dict]:
+        """The middleware's message info of everything recorded on `topic` so far."""
+        return self._probe.message_infos(topic)
+
     def wait(self, ready: Callable[[], bool], timeout_s: float) -> bool:
         """Poll `ready` until it holds (True), or `timeout_s` passed or a stop was requested
         (False); raises NodeExitError as soon as a node exits."""

@@ -69,6 +69,10 @@ WATCHDOG_S = 1.0
 """relay_node's watchdog (its default)."""
 SLACK_S = 0.4
 """One relay state period (0.1 s) and the transport of a command, with margin."""
+HEARTBEAT_S = 0.2
+"""controller_node's heartbeat_period_s (its default): the longest gap between commands."""
+HEARTBEAT_MARGIN = 1.5
+"""... times this, for a heartbeat timer that fires late on a busy machine."""
 STOP_S = 5.0
 """s a node may take to stop on SIGINT."""
 TEMPERATURE_AGE_S = 2.0
@@ -97,18 +101,33 @@ RECOVERY_S = 20.0
 
 
 # --- checks shared by every case ------------------------------------------------------
-def relay_overruns(states: Sequence[ApplicatorState],
-                   commands: Sequence[ApplicationCommand]) -> list[float]:
+def relay_overruns(states: Sequence[ApplicatorState], commands: Sequence[ApplicationCommand],
+                   infos: Sequence[dict]) -> list[float]:
     """Stamps of ON states later than watchdog + slack after the last ON command.
 
     The relay and the controller stamp on the same host's clock, unlike the arrival times
-    at a busy recorder, whose executor may take one topic's messages late.
+    at a busy recorder, whose executor may take one topic's messages late. The recorder
+    can also miss commands: a restarted controller may be matched by the relay before it
+    is by the recorder. The publisher's sequence numbers (`infos`) show the n commands
+    missed before a recorded one; any of them may have been ON, so an ON state counts as
+    commanded from n heartbeats (with margin) before that command until the watchdog
+    plus slack after it.
     """
     on_commands = sorted(stamp_seconds(c.header.stamp) for c in commands if c.apply)
+    unseen: list[tuple[float, float]] = []
+    previous_seq, previous_stamp = 0, -math.inf
+    for command, info in zip(commands, infos, strict=True):
+        seq, stamp = info['publication_sequence_number'], stamp_seconds(command.header.stamp)
+        missed = seq - 1 if seq <= previous_seq else seq - previous_seq - 1
+        if missed > 0:
+            start = stamp - missed * HEARTBEAT_MARGIN * HEARTBEAT_S
+            unseen.append((start if seq <= previous_seq else max(start, previous_stamp),
+                           stamp + WATCHDOG_S + SLACK_S))
+        previous_seq, previous_stamp = seq, stamp
     late = []
     for state in states:
         t = stamp_seconds(state.header.stamp)
-        if state.applicator_on:
+        if state.applicator_on and not any(a <= t <= b for a, b in unseen):
             i = bisect.bisect_right(on_commands, t)
             if i == 0 or t - on_commands[i - 1] > WATCHDOG_S + SLACK_S:
                 late.append(t)
@@ -191,7 +210,8 @@ def assert_recovered(drive: SimulatedDrive, since: int, since_s: float) -> None:
     for prefix in (*prefixes, LAW, RELAY_FEEDBACK):
         wait_for_ok(arrays, prefix, since, RECOVERY_S)
     assert not silent_nodes(drive, within_s=2.5), silent_nodes(drive, within_s=2.5)
-    late = relay_overruns(drive.messages(STATE), drive.messages(COMMAND))
+    late = relay_overruns(drive.messages(STATE), drive.messages(COMMAND),
+                          drive.message_infos(COMMAND))
     assert not late, f'relay ON past the watchdog after the last ON command at {late[:5]}'
 
 

@@ -28,6 +28,7 @@ class TopicProbe:
         self._executor.add_node(self.node)
         self._lock = threading.Lock()
         self._messages: dict[str, list[tuple[float, Any]]] = {}
+        self._infos: dict[str, list[dict]] = {}
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
 
@@ -44,10 +45,12 @@ class TopicProbe:
         """Keep every message on `topic`, with its arrival time (monotonic s)."""
         with self._lock:
             self._messages.setdefault(topic, [])
+            self._infos.setdefault(topic, [])
 
-        def keep(msg: Any) -> None:
+        def keep(msg: Any, info: dict) -> None:
             with self._lock:
                 self._messages[topic].append((time.monotonic(), msg))
+                self._infos[topic].append(info)
 
         self.node.create_subscription(msg_type, topic, keep, qos)
 
@@ -60,6 +63,12 @@ class TopicProbe:
         """(arrival time, message) pairs received on `topic` so far."""
         with self._lock:
             return list(self._messages[topic])
+
+    def message_infos(self, topic: str) -> list[dict]:
+        """The middleware's message info (timestamps, publication_sequence_number) of each
+        message received on `topic`, in the order of `messages`."""
+        with self._lock:
+            return list(self._infos[topic])
 
     def publisher(self, topic: str, msg_type: type, qos: QoSProfile | int = 10):
         return self.node.create_publisher(msg_type, topic, qos)
