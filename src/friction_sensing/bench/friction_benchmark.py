@@ -560,6 +560,9 @@ def plot_run(config: PipelineConfig, path: Path, name: str = 'skid_pad_30mph',
 class FalseResult:
     per_speed: dict[int, tuple[int, float, float]]
     """mph -> (false decisions, hours, fraction of time low)."""
+    valid: dict[int, float]
+    """mph -> fraction of the dry samples with a valid estimate (the applicator is off
+    where it is not: a gate that closes often hides false decisions and ice alike)."""
     ice: list[tuple[int, int, int, float, float]]
     """per seed: (rising, falling, switches, first low [s], share low after first low)."""
     steady: list[tuple[str, SimBatch, _Joined]]
@@ -574,19 +577,23 @@ def false_section(
     fs = config.sample_rate_hz
     base = (dry_base or scenario('long_dry_drive')).with_duration(duration_s)
     per_speed = {}
+    valid = {}
     steady = []
     for mph in speeds:
         count = 0
         low_share = []
+        valid_share = []
         for seed in range(seeds):
             sim = simulate(at_speed(base, mph), seed=500 + 31 * seed + mph, params=wheel)
             out = run_pipeline(config, sim)
             count += len(rising_edges(out.low))
             low_share.append(out.low.mean())
+            valid_share.append(out.valid.mean())
             if keep_s > 0:
                 keep = slice(0, round(keep_s * fs))
                 steady.append(('long_dry_drive', _slice_sim(sim, keep), _slice_out(out, keep)))
         per_speed[mph] = (count, seeds * duration_s / 3600.0, float(np.mean(low_share)))
+        valid[mph] = float(np.mean(valid_share))
     ice = []
     ice_base = scenario('icy_road_steering')
     for seed in range(seeds if ice_seeds is None else ice_seeds):
@@ -597,7 +604,7 @@ def false_section(
         share = float(out.low[first:].mean()) if first < len(sim) else 0.0
         ice.append((len(rise), len(fall), len(rise) + len(fall), first / fs, share))
         steady.append(('icy_road_steering', sim, out))
-    return FalseResult(per_speed, ice, steady)
+    return FalseResult(per_speed, valid, ice, steady)
 
 
 def _slice_sim(sim: SimBatch, s: slice) -> SimBatch:
@@ -616,10 +623,11 @@ def print_false(result: FalseResult) -> dict:
     total = 0
     hours = 0.0
     for mph, (count, h, share) in result.per_speed.items():
-        rows.append([mph, f'{h:.2f}', count, f'{count / h:.1f}', f'{100 * share:.3f}'])
+        rows.append([mph, f'{h:.2f}', count, f'{count / h:.1f}', f'{100 * share:.3f}',
+                     f'{100 * result.valid[mph]:.1f}'])
         total += count
         hours += h
-    print(table(['mph', 'hours', 'false', 'per hour', '% time low'], rows))
+    print(table(['mph', 'hours', 'false', 'per hour', '% time low', '% valid'], rows))
     print(f'all speeds: {total} false decisions in {hours:.2f} h = {total / hours:.2f} / h')
     print('\n== 4b. Icy road with steering (icy_road_steering, 240 s, 25 mph) ==')
     rows = [
@@ -723,7 +731,7 @@ def throughput_section(config: PipelineConfig, params: Path, seconds: float) -> 
         s = slice(begin, begin + fs_batch)
         t0 = time.perf_counter()
         force, flags = steering.process(sim.lateral_force_n[s], sim.lateral_accel_mps2[s],
-                                        sim.speed_mps[s], None)
+                                        sim.vertical_accel_mps2[s], sim.speed_mps[s], None)
         t1 = time.perf_counter()
         estimate = estimation.process(force, sim.vertical_accel_mps2[s], sim.speed_mps[s], flags)
         t2 = time.perf_counter()
@@ -795,7 +803,39 @@ def variants(config: PipelineConfig) -> dict[str, PipelineConfig]:
         'detector LRT 0.75 s / 45': replace(config, detector=lrt),
         'detector LRT 0.25 s / 30 (report-like)': replace(config, detector=report_detector),
         'detector cusum': replace(config, detector=replace(d, method='cusum')),
+        'cross-axis removal': replace(config, steering=replace(st, cross_axis_removal=True)),
+        'cross-axis removal, lead 1.2 Hz': replace(
+            config, steering=replace(st, cross_axis_removal=True, lead_response_hz=1.2)),
+        **relative_variants(config),
     }
+
+
+RELATIVE_OPTION = {'model': 'relative', 'lead_response_hz': 1.2, 'regression_cutoff_hz': 1.0,
+                   'scale_time_constant_s': 600.0, 'initial_gain_m': 20.0,
+                   'cross_axis_removal': True}
+"""The relative steering model as the README describes it (lead: the simulator's truck)."""
+
+
+def relative_variants(config: PipelineConfig) -> dict[str, PipelineConfig]:
+    """The relative steering option, with the detector threshold 8 it was tried with, and
+    its sensitivity to the lead, the cross-axis removal, k0 and the gate."""
+    option = replace(config.steering, **RELATIVE_OPTION)
+    threshold_8 = replace(config.detector, weighted_threshold=8.0)
+    rows = {
+        'relative option, threshold 8': replace(config, steering=option, detector=threshold_8),
+        'relative option, threshold 10': replace(config, steering=option),
+    }
+    for name, change in (
+        ('lead 0.9 Hz', {'lead_response_hz': 0.9}),
+        ('lead 1.6 Hz', {'lead_response_hz': 1.6}),
+        ('no lead', {'lead_response_hz': 0.0}),
+        ('no cross-axis removal', {'cross_axis_removal': False}),
+        ('k0 0 m', {'initial_gain_m': 0.0}),
+        ('no gate', {'gate_relative': 0.0}),
+    ):
+        rows[f'relative option, {name}, threshold 8'] = replace(
+            config, steering=replace(option, **change), detector=threshold_8)
+    return rows
 
 
 def compare_section(config: PipelineConfig, seeds: int, duration_s: float) -> None:
@@ -811,12 +851,13 @@ def compare_section(config: PipelineConfig, seeds: int, duration_s: float) -> No
         hours = sum(h for _, h, _ in false.per_speed.values())
         flaps = sum(r[1] for r in false.ice)
         per_speed = ' '.join(f'{c / h:.0f}' for c, h, _ in false.per_speed.values())
+        valid = ' '.join(f'{100 * false.valid[m]:.0f}' for m in (10, 20))
         rows.append([name, fmt_ms(percentile(pooled, 50)), fmt_ms(percentile(pooled, 95)),
-                     fmt_ms(worst), f'{fa / hours:.1f}', per_speed, flaps])
+                     fmt_ms(worst), f'{fa / hours:.1f}', per_speed, valid, flaps])
     print('delays: skid pad and packed snow at 20-50 mph; false/h: long_dry_drive, '
           '10/20/30/40/50 mph')
     print(table(['variant', 'delay median', 'p95 pooled', 'worst cell p95', 'false/h dry',
-                 'false/h by speed', 'ice 1->0'], rows))
+                 'false/h by speed', '% valid 10 20 mph', 'ice 1->0'], rows))
 
 
 # --------------------------------------------------------------------------- 8. causes

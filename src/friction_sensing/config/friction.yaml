@@ -68,14 +68,36 @@ steering_compensation_node:
     lag_max_s: 0.25                   # [s] largest lag searched (cross-correlation)
     lag_step_s: 0.01                  # [s] lag grid step
     delay_time_constant_s: 10.0       # [s] forgetting time of the lag co-moments
-    initial_scale_n_per_mps2: 0.0     # [N/(m/s^2)] scale at start ("initial value", 2.2)
-    scale_time_constant_s: 30.0       # [s] scale adaptation ("long period", 2.2; follows
-                                      #     speed changes, the scale goes as 1/v^2)
-    scale_prior_accel_std_mps2: 0.05  # [m/s^2] accel spread below which scale stays initial
+    model: additive                   # [-] additive: F - s a (section 2.2) | relative:
+                                      #     F / (1 + k a / v^2), one truck constant k (an
+                                      #     option: fewer false decisions only by gating,
+                                      #     README.md)
+    initial_scale_n_per_mps2: 0.0     # [N/(m/s^2)] additive: scale s at start (2.2)
+    scale_prior_accel_std_mps2: 0.05  # [m/s^2] additive: accel spread below which s stays
+    initial_gain_m: 0.0               # [m] relative: gain k at start ("initial value", 2.2)
+    gain_prior_curvature_std_per_m: 0.001  # [1/m] relative: a / v^2 spread below which k stays
+    scale_time_constant_s: 30.0       # [s] s or k adaptation ("long period", 2.2; s goes
+                                      #     as 1/v^2 and must follow speed; k: ~600 s)
+    min_speed_mps: 2.0                # [m/s] relative: speeds below count as this in a / v^2
+    level_floor_n: 50.0               # [N] relative: |force| floor of the log-force regression
+    max_relative_correction: 0.5      # [-] relative: |k a / v^2| limited to this
+    regression_cutoff_hz: 0.0         # [Hz] extra LPF of the regression signals (0 = none)
+    lead_response_hz: 0.0             # [Hz] lateral accel lags the slip angle through the
+                                      #     truck's roll/yaw response; a lead of this natural
+                                      #     frequency cancels it (0 = no lead; the simulator's
+                                      #     truck: 1.2)
+    lead_damping: 0.7                 # [-] damping ratio of that response
+    lead_cutoff_hz: 3.0               # [Hz] 2nd-order roll-off of the lead
+    cross_axis_removal: false         # [-] remove the vertical axis' cross-axis share from
+                                      #     the lateral accel (the wheel's 10-20 Hz bounce)
+    cross_axis_low_hz: 5.0            # [Hz] band of the cross-axis regression: low edge ...
+    cross_axis_high_hz: 30.0          # [Hz] ... and high edge
+    cross_axis_time_constant_s: 60.0  # [s] forgetting time of the cross-axis regression
     update_period_s: 0.02             # [s] lag/scale update period (section 1.4.3 allows)
-    gate_force_n: 130.0               # [N] force not good while |correction| > this (strong
-                                      #     steering transient; the accelerometer lags the
-                                      #     slip angle, section 2.2); 0 = off
+    gate_force_n: 130.0               # [N] additive: force not good while |correction| >
+                                      #     this (strong steering transient; the accelerometer
+                                      #     lags the slip angle, section 2.2); 0 = off
+    gate_relative: 0.1                # [-] relative: the same where |k a / v^2| > this
     gate_below_speed_mps: 12.0        # [m/s] ... only below this speed (27 mph; at 50 mph
                                       #     body sway gated 2 s of straight ice, README.md)
     gate_hold_s: 0.25                 # [s] the gate stays closed this long after

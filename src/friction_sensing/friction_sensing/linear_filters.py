@@ -85,6 +85,31 @@ def butterworth_sos(order: int, cutoff_hz: float, sample_rate_hz: float) -> np.n
     return sos
 
 
+def lead_sos(
+    response_hz: float, damping: float, cutoff_hz: float, sample_rate_hz: float
+) -> np.ndarray:
+    """One section ``(1, 6)`` cancelling a second-order lag ``w^2 / (s^2 + 2 z w s + w^2)``
+    (w = 2 pi ``response_hz``, z = ``damping``) below a second-order Butterworth roll-off
+    at ``cutoff_hz``: H(s) = (s^2/w^2 + 2 z s/w + 1) / (s^2/wc^2 + sqrt(2) s/wc + 1),
+    unit gain at DC, by the bilinear transform with the roll-off pre-warped."""
+    if not 0.0 < cutoff_hz < 0.5 * sample_rate_hz:
+        raise ValueError('cutoff_hz must lie between 0 and the Nyquist frequency')
+    if response_hz <= 0.0 or damping <= 0.0:
+        raise ValueError('response_hz and damping must be positive')
+    k = 2.0 * sample_rate_hz
+    w = 2.0 * np.pi * response_hz
+    wc = k * np.tan(np.pi * cutoff_hz / sample_rate_hz)
+    num = (1.0 / w**2, 2.0 * damping / w, 1.0)
+    den = (1.0 / wc**2, np.sqrt(2.0) / wc, 1.0)
+
+    def digital(c2: float, c1: float, c0: float) -> np.ndarray:
+        return np.array([c2 * k * k + c1 * k + c0, 2.0 * (c0 - c2 * k * k),
+                         c2 * k * k - c1 * k + c0])
+
+    b, a = digital(*num), digital(*den)
+    return np.r_[b / a[0], a / a[0]][None, :]
+
+
 def _pop_nearest(zeros: list[float], pole: complex) -> float:
     """Remove and return the zero nearest to ``pole``."""
     index = int(np.argmin(np.abs(np.asarray(zeros) - pole)))

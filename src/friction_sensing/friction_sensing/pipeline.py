@@ -193,20 +193,27 @@ class SteeringStage:
         self,
         lateral_force_n: np.ndarray,
         lateral_accel_mps2: np.ndarray,
+        vertical_accel_mps2: np.ndarray,
         speed_mps: np.ndarray,
         flags: np.ndarray | None,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """(compensated force [N], flags | FLAG_UNCOMPENSATED where it is not good)."""
+        """(compensated force [N], flags | FLAG_UNCOMPENSATED where it is not good); the
+        vertical acceleration feeds ``steering.cross_axis_removal``."""
         force = as_batch('lateral_force_n', lateral_force_n)
         n = force.shape[0]
         lateral = as_batch('lateral_accel_mps2', lateral_accel_mps2, n)
+        vertical = as_batch('vertical_accel_mps2', vertical_accel_mps2, n)
         speed = as_batch('speed_mps', speed_mps, n)
         bits = as_flags('flags', flags, n)
         if self._compensator is None:
             return force.copy(), bits.copy()
         force_good = good_samples(force, (bits & BAD_SAMPLE_FLAGS) == 0)
-        accel_good = good_samples(lateral, (bits & BAD_CHANNEL_FLAGS) == 0)
-        out = self._compensator.process(force, lateral, force_good, accel_good, speed)
+        channels_good = (bits & BAD_CHANNEL_FLAGS) == 0
+        accel_good = good_samples(lateral, channels_good)
+        vertical_good = good_samples(vertical, channels_good)
+        out = self._compensator.process(
+            force, lateral, force_good, accel_good, speed, vertical, vertical_good
+        )
         if self._delay is not None:
             delayed = self._delay.process(
                 np.stack((bits.astype(np.float64), accel_good.astype(np.float64))),
@@ -302,8 +309,8 @@ class FrictionPipeline:
         flags: np.ndarray | None = None,
     ) -> PipelineOutput:
         """Process one batch of equally long per-sample arrays."""
-        force, bits = self.steering.process(lateral_force_n, lateral_accel_mps2, speed_mps,
-                                            flags)
+        force, bits = self.steering.process(lateral_force_n, lateral_accel_mps2,
+                                            vertical_accel_mps2, speed_mps, flags)
         estimate = self.estimation.process(force, vertical_accel_mps2, speed_mps, bits)
         detection = self.detection.process(
             estimate.filtered_force_n / self.config.friction.normal_force_n,

@@ -34,7 +34,7 @@ class SteeringCompensationNode(PipelineStageNode):
         self.track(msg.first_sequence, len(msg.lateral_force), unusable_count(flags_in))
         force, flags = self.timed(lambda: self.stage.process(
             np.asarray(msg.lateral_force), np.asarray(msg.lateral_acceleration),
-            np.asarray(msg.speed), flags_in))
+            np.asarray(msg.vertical_acceleration), np.asarray(msg.speed), flags_in))
         msg.lateral_force = force
         msg.flags = np.asarray(flags, np.uint8).tobytes()
         self._pub.publish(msg)

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-from scipy.signal import butter, lfilter, sosfilt, sosfilt_zi
+from scipy.signal import bilinear, butter, lfilter, sosfilt, sosfilt_zi
 
 from friction_sensing.linear_filters import (
     MAX_CHUNK,
@@ -16,6 +16,7 @@ from friction_sensing.linear_filters import (
     StreamingFilter,
     butterworth_sos,
     chunk_length,
+    lead_sos,
 )
 
 FS = 400.0
@@ -153,3 +154,34 @@ def test_node_modules_do_not_import_scipy():
         check=True,
     )
     assert result.stdout.strip() == '[]'
+
+
+def test_lead_cancels_a_second_order_lag():
+    """A 1.2 Hz, 0.7 lag then the lead: the 0.25 Hz steering comes out delayed only by the
+    3 Hz roll-off (~0.075 s), while the lag alone delays it by ~0.18 s."""
+    w = 2 * np.pi * 1.2
+    b, a = bilinear([w * w], [1.0, 2 * 0.7 * w, w * w], FS)
+    t = np.arange(int(40 * FS)) / FS
+    steering = np.sin(2 * np.pi * 0.25 * t)
+    lagged = lfilter(b, a, steering)
+    led = sosfilt(lead_sos(1.2, 0.7, 3.0, FS), lagged)
+    settled = t > 10
+
+    def delay(y):
+        lags = np.arange(0, int(0.5 * FS))
+        scores = [np.dot(steering[settled][: -lags[-1]], y[settled][k : k - lags[-1] or None])
+                  for k in lags]
+        return lags[int(np.argmax(scores))] / FS
+
+    roll_off = sosfilt(butter(2, 3.0, fs=FS, output='sos'), steering)
+    assert 0.15 < delay(lagged) < 0.22
+    assert delay(led) == pytest.approx(delay(roll_off), abs=0.01)
+    assert np.ptp(led[settled]) == pytest.approx(2.0, rel=0.03)
+
+
+def test_lead_has_unit_dc_gain_and_checks_its_arguments():
+    sos = lead_sos(1.2, 0.7, 3.0, FS)
+    assert np.sum(sos[0, :3]) / np.sum(sos[0, 3:]) == pytest.approx(1.0)
+    for args in ((0.0, 0.7, 3.0), (1.2, 0.0, 3.0), (1.2, 0.7, 250.0)):
+        with pytest.raises(ValueError):
+            lead_sos(*args, FS)

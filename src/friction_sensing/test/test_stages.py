@@ -32,7 +32,8 @@ def run_stages(config, run, cuts):
     for i in range(len(cuts) + 1):
         part = {k: pieces[k][i] for k in run}
         force, flags = steering.process(
-            part['lateral_force_n'], part['lateral_accel_mps2'], part['speed_mps'], part['flags']
+            part['lateral_force_n'], part['lateral_accel_mps2'], part['vertical_accel_mps2'],
+            part['speed_mps'], part['flags'],
         )
         estimate = estimation.process(force, part['vertical_accel_mps2'], part['speed_mps'], flags)
         filtered_mu = estimate.filtered_force_n / config.friction.normal_force_n
@@ -79,7 +80,8 @@ def test_stage_outputs_types_and_events():
     run = drive(40.0, 30.0, seed=1, flagged=True)
     config = PipelineConfig()
     force, flags = SteeringStage(config).process(
-        run['lateral_force_n'], run['lateral_accel_mps2'], run['speed_mps'], run['flags']
+        run['lateral_force_n'], run['lateral_accel_mps2'], run['vertical_accel_mps2'],
+        run['speed_mps'], run['flags'],
     )
     assert force.dtype == np.float64 and flags.dtype == np.uint8
     estimate = EstimationStage(config).process(
@@ -106,7 +108,8 @@ def test_flag_semantics():
     run = drive(10.0, 100.0, seed=2, flagged=True)
     config = PipelineConfig()
     force, flags = SteeringStage(config).process(
-        run['lateral_force_n'], run['lateral_accel_mps2'], run['speed_mps'], run['flags']
+        run['lateral_force_n'], run['lateral_accel_mps2'], run['vertical_accel_mps2'],
+        run['speed_mps'], run['flags'],
     )
     # the NaN force and the upstream UNCOMPENSATED samples are (still) uncompensated ...
     assert np.all(flags[1000:1010] & FLAG_UNCOMPENSATED)
@@ -118,7 +121,8 @@ def test_flag_semantics():
     # a bad lateral acceleration marks the compensation not good
     lateral = run['lateral_accel_mps2'].copy()
     lateral[3000:3005] = np.nan
-    _, flags2 = SteeringStage(config).process(run['lateral_force_n'], lateral, run['speed_mps'],
+    _, flags2 = SteeringStage(config).process(run['lateral_force_n'], lateral,
+                                              run['vertical_accel_mps2'], run['speed_mps'],
                                               run['flags'])
     assert np.all(flags2[3000:3005] == FLAG_UNCOMPENSATED)
     # UNCOMPENSATED makes the force bad but not the vertical acceleration or the speed
@@ -135,7 +139,8 @@ def test_steering_disabled_passes_through():
     config = PipelineConfig()
     config = replace(config, steering=replace(config.steering, enabled=False))
     force, flags = SteeringStage(config).process(
-        run['lateral_force_n'], run['lateral_accel_mps2'], run['speed_mps'], run['flags']
+        run['lateral_force_n'], run['lateral_accel_mps2'], run['vertical_accel_mps2'],
+        run['speed_mps'], run['flags'],
     )
     np.testing.assert_array_equal(force, run['lateral_force_n'])
     np.testing.assert_array_equal(flags, run['flags'])
@@ -148,8 +153,8 @@ def test_negative_lag_delays_force_and_flags_together():
     config = replace(config, steering=replace(config.steering, lag_min_s=-0.02))
     stage = SteeringStage(config)
     assert stage.output_delay == 8
-    _, flags = stage.process(run['lateral_force_n'], run['lateral_accel_mps2'], run['speed_mps'],
-                             run['flags'])
+    _, flags = stage.process(run['lateral_force_n'], run['lateral_accel_mps2'],
+                             run['vertical_accel_mps2'], run['speed_mps'], run['flags'])
     assert np.all(flags[1008:1018] & 2) and not np.any(flags[1000:1008] & 2)
 
 
@@ -163,7 +168,8 @@ def test_negative_lag_delays_force_and_flags_together():
 )
 def test_bad_flags_are_rejected(flags, message):
     with pytest.raises(InputDataError, match=message):
-        SteeringStage(PipelineConfig()).process(np.ones(4), np.zeros(4), np.ones(4), flags)
+        SteeringStage(PipelineConfig()).process(np.ones(4), np.zeros(4), np.zeros(4), np.ones(4),
+                                                flags)
 
 
 def test_filter_delays():

@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-from scipy.signal import butter, sosfilt
+from scipy.signal import butter, sosfilt, sosfiltfilt
 
 from friction_sensing.errors import ConfigError
 from friction_sensing.steering_compensation import (
@@ -32,7 +32,12 @@ def steering_run(seconds, lag, scale, seed, steer_std=1.5):
     return 1200.0 + injected + noise, accel, injected, noise
 
 
-SLOW = SteeringCompensationConfig(scale_time_constant_s=120.0, scale_prior_accel_std_mps2=0.3)
+CORE = SteeringCompensationConfig(
+    model='additive', lead_response_hz=0.0, regression_cutoff_hz=0.0, scale_time_constant_s=30.0,
+    cross_axis_removal=False,
+)
+"""The section 2.2 compensation alone (these runs have no vertical acceleration)."""
+SLOW = replace(CORE, scale_time_constant_s=120.0, scale_prior_accel_std_mps2=0.3)
 """A slow, strongly regularised scale: the prior's effect below is easy to compute."""
 
 
@@ -49,7 +54,7 @@ def test_removes_an_injected_scaled_and_delayed_acceleration_component():
 
 def test_negative_lags_delay_the_output():
     force, accel, injected, noise = steering_run(120.0, -20, 60.0, seed=2)
-    config = SteeringCompensationConfig(lag_min_s=-0.1, lag_max_s=0.1)
+    config = replace(CORE, lag_min_s=-0.1, lag_max_s=0.1)
     compensator = SteeringCompensator(config, FS)
     out = compensator.process(force, accel)
     assert compensator.output_delay == 40
@@ -68,7 +73,7 @@ def test_scale_stays_at_initial_value_when_driving_straight():
 
 def test_default_scale_adapts_within_a_minute():
     force, accel, injected, noise = steering_run(90.0, 40, 80.0, seed=6)
-    out = SteeringCompensator(SteeringCompensationConfig(), FS).process(force, accel)
+    out = SteeringCompensator(CORE, FS).process(force, accel)
     settled = slice(int(45 * FS), None)
     assert np.median(out.scale[settled]) == pytest.approx(80.0, rel=0.1)
     residual = out.force_n - 1200.0 - noise
@@ -81,7 +86,7 @@ def test_bad_force_samples_are_held_and_reported_bad():
     flags[2000:2100] = True
     force[2000:2050] = np.nan
     accel[2050:2100] = np.inf
-    config = SteeringCompensationConfig(gate_force_n=0.0)
+    config = replace(CORE, gate_force_n=0.0)
     out = SteeringCompensator(config, FS).process(force, accel, ~flags, ~flags)
     assert np.all(np.isfinite(out.force_n))
     np.testing.assert_array_equal(out.good, ~flags)
@@ -93,7 +98,8 @@ def test_gate_marks_a_strong_steering_transient_not_good():
     accel = np.zeros(n)
     accel[int(5 * FS) : int(6 * FS)] = 3.0
     force = 1200.0 + 100.0 * accel
-    config = SteeringCompensationConfig(
+    config = replace(
+        CORE,
         initial_scale_n_per_mps2=100.0, scale_prior_accel_std_mps2=100.0, lpf_cutoff_hz=20.0,
         gate_force_n=130.0,
     )
@@ -118,7 +124,7 @@ def test_gate_marks_a_strong_steering_transient_not_good():
 def test_batch_split_invariance(cuts):
     force, accel, _, _ = steering_run(7.5, 12, 70.0, seed=5)
     force[100] = np.nan
-    config = SteeringCompensationConfig(lag_min_s=-0.02, delay_time_constant_s=1.0)
+    config = replace(CORE, lag_min_s=-0.02, delay_time_constant_s=1.0)
     assert_split_invariant(lambda: SteeringCompensator(config, FS), [force, accel], cuts)
 
 
@@ -130,7 +136,7 @@ def test_batch_split_invariance(cuts):
 )
 def test_output_is_finite_for_any_finite_input(pairs):
     force, accel = np.array(pairs).T
-    out = SteeringCompensator(SteeringCompensationConfig(), FS).process(force, accel)
+    out = SteeringCompensator(CORE, FS).process(force, accel)
     assert np.all(np.isfinite(out.force_n))
     assert np.all(np.isfinite(out.scale))
 
@@ -142,8 +148,80 @@ def test_output_is_finite_for_any_finite_input(pairs):
         ({'lag_step_s': 0.0}, 'lag_step_s'),
         ({'scale_time_constant_s': -1.0}, 'scale_time_constant_s'),
         ({'enabled': 'yes'}, 'enabled'),
+        ({'model': 'linear'}, 'steering.model must be one of additive, relative'),
+        ({'max_relative_correction': 1.0}, 'max_relative_correction'),
+        ({'cross_axis_low_hz': 30.0, 'cross_axis_high_hz': 5.0}, 'cross_axis_high_hz'),
+        ({'cross_axis_removal': 1}, 'cross_axis_removal must be a bool'),
+        ({'lead_response_hz': -1.0}, 'lead_response_hz'),
     ],
 )
 def test_config_validation(kwargs, message):
     with pytest.raises(ConfigError, match=message):
         SteeringCompensationConfig(**kwargs)
+
+
+def relative_run(seconds, gain_m, speed_mps, seed):
+    """Force = F0 (1 + k a / v^2) on dry (mu 0.85) then ice (0.15) from half-way."""
+    rng = np.random.default_rng(seed)
+    n = int(seconds * FS)
+    steer = sosfilt(butter(2, 0.4, fs=FS, output='sos'), rng.normal(0.0, 14.0, n))
+    level = np.where(np.arange(n) < n // 2, 0.85, 0.15) * 1500.0
+    share = gain_m * steer / speed_mps**2
+    force = level * (1.0 + share) + rng.normal(0.0, 15.0, n)
+    return force, steer, level, share
+
+
+RELATIVE = replace(CORE, model='relative', scale_time_constant_s=30.0,
+                   gain_prior_curvature_std_per_m=1e-4, gate_relative=0.0)
+
+
+def test_relative_model_learns_one_gain_for_both_surfaces():
+    force, accel, level, share = relative_run(240.0, 20.0, 9.0, seed=7)
+    assert 0.1 < np.std(share) < 0.3  # a strong steering term on both surfaces
+    out = SteeringCompensator(RELATIVE, FS).process(
+        force, accel, speed_mps=np.full(force.size, 9.0)
+    )
+    settled = slice(int(60 * FS), None)
+    assert np.median(out.scale[settled]) == pytest.approx(20.0, rel=0.1)
+    smooth = butter(2, 1.0, fs=FS, output='sos')
+    compensated, measured = sosfiltfilt(smooth, out.force_n), sosfiltfilt(smooth, force)
+    for surface in (slice(int(60 * FS), int(115 * FS)), slice(int(180 * FS), None)):
+        error = np.abs(compensated[surface] - level[surface]) / level[surface]
+        raw = np.abs(measured[surface] - level[surface]) / level[surface]
+        # the steering share is removed on ice as on dry: the gain does not depend on mu
+        assert np.median(error) < 0.2 * np.median(raw)
+
+
+def test_relative_model_needs_the_speed_and_limits_the_correction():
+    force, accel, _, _ = relative_run(5.0, 20.0, 9.0, seed=8)
+    with pytest.raises(ValueError, match='needs speed_mps'):
+        SteeringCompensator(RELATIVE, FS).process(force, accel)
+    config = replace(RELATIVE, initial_gain_m=1000.0, gain_prior_curvature_std_per_m=1e3,
+                     max_relative_correction=0.3)
+    out = SteeringCompensator(config, FS).process(force, accel,
+                                                  speed_mps=np.full(force.size, 9.0))
+    ratio = force / out.force_n
+    assert ratio.min() >= 0.7 - 1e-9 and ratio.max() <= 1.3 + 1e-9
+
+
+def test_relative_gate_is_a_share_of_the_force():
+    n = int(8 * FS)
+    accel = np.zeros(n)
+    accel[int(4 * FS) : int(5 * FS)] = 3.0
+    speed = np.full(n, 9.0)
+    config = replace(RELATIVE, initial_gain_m=20.0, gain_prior_curvature_std_per_m=1e3,
+                     lpf_cutoff_hz=20.0, gate_relative=0.1)
+    for level in (1275.0, 225.0):  # dry and ice: the share 20 * 3 / 81 = 0.74 both times
+        out = SteeringCompensator(config, FS).process(
+            np.full(n, level) * (1.0 + 20.0 * accel / 81.0), accel, speed_mps=speed
+        )
+        gated = np.flatnonzero(~out.good)
+        assert 4.0 * FS <= gated[0] < 4.05 * FS
+        assert 5.2 * FS < gated[-1] < 5.35 * FS
+
+
+def test_cross_axis_removal_in_the_compensator_needs_the_vertical_axis():
+    with pytest.raises(ValueError, match='needs vertical_accel'):
+        SteeringCompensator(replace(CORE, cross_axis_removal=True), FS).process(
+            np.ones(10), np.zeros(10)
+        )
