@@ -65,6 +65,7 @@ from friction_sensing.exponential_sums import ExponentialSum, forgetting_factor
 from friction_sensing.linear_filters import StreamingFilter, lead_sos
 from friction_sensing.sample_quality import LastGoodHold, as_batch, good_samples
 from friction_sensing.validation import (
+    require_choice,
     require_int,
     require_non_negative,
     require_number,
@@ -127,10 +128,7 @@ class SteeringCompensationConfig:
         require_non_negative('steering.gate_force_n', self.gate_force_n)
         require_non_negative('steering.gate_below_speed_mps', self.gate_below_speed_mps)
         require_non_negative('steering.gate_hold_s', self.gate_hold_s)
-        if self.model not in MODELS:
-            raise ConfigError(
-                f'steering.model must be one of {", ".join(MODELS)}, got {self.model!r}'
-            )
+        require_choice('steering.model', self.model, MODELS)
         require_positive('steering.min_speed_mps', self.min_speed_mps)
         require_number('steering.initial_gain_m', self.initial_gain_m)
         require_non_negative(
@@ -396,12 +394,15 @@ class SteeringCompensator:
         self._last_gated = int(last[-1])
         return time - last <= self._gate_hold
 
-    def _update(self, force_lpf: np.ndarray, accel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Lag index and scale at the update samples from the co-moments (eq. 1.9-1.10)."""
+    def _update(
+        self, response: np.ndarray, regressor: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Lag index and scale at the update samples from the co-moments (eq. 1.9-1.10) of
+        the response and the regressor at every candidate lag (:class:`Signals`)."""
         if self._centre is None:
-            self._centre = (float(force_lpf[0]), float(accel[0, 0]))
-        f = force_lpf - self._centre[0]
-        a = accel - self._centre[1]
+            self._centre = (float(response[0]), float(regressor[0, 0]))
+        f = response - self._centre[0]
+        a = regressor - self._centre[1]
         channels = np.concatenate((np.stack((np.ones(f.shape[0]), f)), a, a * a, f * a))
         k = len(self._lags)
         short_cov, short_var = _co_moments(self._short.process(channels), k)

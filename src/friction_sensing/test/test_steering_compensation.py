@@ -148,7 +148,7 @@ def test_output_is_finite_for_any_finite_input(pairs):
         ({'lag_step_s': 0.0}, 'lag_step_s'),
         ({'scale_time_constant_s': -1.0}, 'scale_time_constant_s'),
         ({'enabled': 'yes'}, 'enabled'),
-        ({'model': 'linear'}, 'steering.model must be one of additive, relative'),
+        ({'model': 'linear'}, 'unknown steering.model'),
         ({'max_relative_correction': 1.0}, 'max_relative_correction'),
         ({'cross_axis_low_hz': 30.0, 'cross_axis_high_hz': 5.0}, 'cross_axis_high_hz'),
         ({'cross_axis_removal': 1}, 'cross_axis_removal must be a bool'),
