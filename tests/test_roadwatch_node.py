@@ -99,7 +99,8 @@ def test_silence_makes_the_reading_invalid_and_port_loss_recovers(probe, tmp_pat
             assert probe.wait_for(lambda: reads(probe, -12.0), 30)
             sim.set_silent(True)
             assert probe.wait_for(lambda: math.isnan(latest(probe, PAVEMENT)), 5)
-            assert status(probe).level == DiagnosticStatus.ERROR
+            # /diagnostics reports every diagnostics_period_s (1 s), not with each reading
+            assert probe.wait_for(lambda: status(probe).level == DiagnosticStatus.ERROR, 2.5)
             sim.set_silent(False)
             assert probe.wait_for(lambda: reads(probe, -12.0), 5)
             sim.vanish()  # the USB adapter unplugged
