@@ -58,7 +58,7 @@ class CrossAxisCanceller:
         lateral_good: np.ndarray,
         vertical_good: np.ndarray,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """(lateral - c * band-passed vertical, c per sample) for one batch."""
+        """(lateral - c * high-passed vertical, c per sample) for one batch."""
         lat = _band_pass(self._lateral_band, lateral, lateral_good)[0]
         ver, high_passed = _band_pass(self._vertical_band, vertical, vertical_good)
         n = lateral.shape[0]
