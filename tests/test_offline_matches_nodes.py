@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from friction_msgs.msg import FrictionEstimate, SurfaceChangeEvent
+from friction_sensing.config_loader import load_pipeline_config
 from friction_sensing.node_support import RELIABLE_ALL, default_parameters_file
 
 from node_processes import executable, interrupt, start
@@ -29,6 +30,11 @@ def run_csv(tmp_path_factory):
                     'dry_ice_dry_30mph', '--duration', '30', '--output-csv', str(path)],
                    check=True, timeout=120)
     return path
+
+
+def csv_speed(run_csv) -> np.ndarray:
+    with open(run_csv, newline='') as f:
+        return np.array([float(r['speed_mps']) for r in csv.DictReader(f)])
 
 
 def offline(run_csv, tmp_path) -> dict[str, np.ndarray]:
@@ -90,3 +96,12 @@ def test_offline_and_nodes_give_the_same_mu_and_decisions(run_csv, tmp_path):
     np.testing.assert_allclose(mu[both], expected['mu'][both], rtol=0, atol=1e-6)
     assert expected['low_friction'].any(), 'the run should contain a low-friction stretch'
     assert np.array_equal(decisions(events, n), expected['low_friction'])
+    # the estimate carries the speed, and the detector schedules its entering threshold on it
+    speed = np.concatenate([np.asarray(m.speed) for m in estimates])
+    np.testing.assert_array_equal(speed, csv_speed(run_csv))
+    detector = load_pipeline_config(default_parameters_file()).detector
+    entered = [e for e in events if e.low_friction and e.test_statistic > 0.0]
+    assert entered
+    for event in entered:
+        scheduled = detector.weighted_enter_threshold(speed[event.sequence:event.sequence + 1])
+        assert event.threshold == pytest.approx(float(scheduled[0]), rel=1e-12)

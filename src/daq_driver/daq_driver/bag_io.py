@@ -163,8 +163,8 @@ class McapBatchWriter:
             header=header, first_sequence=self._sequence, sample_rate=self._rate,
             mu=np.asarray(batch.mu_true, float), mu_stddev=np.zeros(n),
             filtered_force=np.asarray(batch.lateral_force_n, float),
-            valid=np.ones(n, bool), normal_force=float(np.mean(batch.normal_force_n)),
-            filter_type=0)
+            valid=np.ones(n, bool), speed=np.asarray(batch.speed_mps, float),
+            normal_force=float(np.mean(batch.normal_force_n)), filter_type=0)
         for connection, msg in ((self._samples, samples), (self._truth, truth)):
             self._writer.write(connection, stamp_ns,
                                self._store.serialize_cdr(msg, connection.msgtype))

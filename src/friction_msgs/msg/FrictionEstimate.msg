@@ -14,5 +14,7 @@ float64[] mu                    # friction coefficient, dimensionless, mu = F_la
 float64[] mu_stddev             # 1-sigma uncertainty of mu, dimensionless
 float64[] filtered_force        # N, filter output the estimate is computed from
 bool[] valid                    # false while the filter warms up, the truck is slow or input is bad
+float64[] speed                 # m/s, vehicle speed of each sample (a bad one holds the last good);
+                                # schedules the change detector's entering threshold
 float64 normal_force            # N, F_N used for mu
 uint8 filter_type               # FILTER_* that produced filtered_force

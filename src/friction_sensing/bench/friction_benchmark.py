@@ -429,6 +429,8 @@ class DelayResult:
     """From the midpoint of the blend in which the true mu crosses LOW_FRICTION_MU."""
     pre_low: dict[tuple[str, int], int]
     """Runs already low when the wheel entered the zone (a false decision on dry)."""
+    lows_before: dict[tuple[str, int], int]
+    """Low decisions (0 -> 1) before the zone, all runs: on dry asphalt, false ones."""
     steady: list[tuple[str, SimBatch, _Joined]]
 
 
@@ -441,6 +443,7 @@ def delay_section(
     delays: dict[tuple[str, int], list[float]] = {}
     blend_delays: dict[tuple[str, int], list[float]] = {}
     pre_low: dict[tuple[str, int], int] = {}
+    lows_before: dict[tuple[str, int], int] = {}
     steady = []
     for key in transitions:
         base = scenario(TRANSITIONS[key])
@@ -451,6 +454,7 @@ def delay_section(
             values = []
             blend_values = []
             early = 0
+            before = 0
             for seed in range(seeds):
                 sim = simulate(at_speed(base, mph), seed=1000 * (seed + 1) + 10 * mph + len(key))
                 out = run_pipeline(config, sim)
@@ -460,6 +464,7 @@ def delay_section(
                 k_start = int(np.searchsorted(x, start_m))
                 if out.low[k_start]:
                     early += 1
+                before += len(rising_edges(out.low[:k_start]))
                 after = np.flatnonzero(out.low[k_start:])
                 decided = k_start + after[0] if after.size else None
                 for store, k_ref in ((values, k_mid), (blend_values, k_blend)):
@@ -469,7 +474,8 @@ def delay_section(
             delays[(key, mph)] = values
             blend_delays[(key, mph)] = blend_values
             pre_low[(key, mph)] = early
-    return DelayResult(delays, blend_delays, pre_low, steady)
+            lows_before[(key, mph)] = before
+    return DelayResult(delays, blend_delays, pre_low, lows_before, steady)
 
 
 def print_delays(result: DelayResult, seeds: int) -> dict:
@@ -481,7 +487,10 @@ def print_delays(result: DelayResult, seeds: int) -> dict:
     print('the single blend in which the true mu crosses 0.6 (skid pad 330-345 m, midpoint '
           'mu 0.625; the same zone for the others). Delay = sample where low_friction')
     print(f'turns 1 minus the sample where the wheel passes the midpoint (negative = before '
-          f'it); {seeds} seeds per cell; "pre" = runs already low on entering the zone.')
+          f'it); {seeds} seeds per cell; "pre" = runs already low on entering the zone; '
+          '"lows before" =')
+    print('low decisions before the zone in all runs of the cell (on the dry asphalt of the '
+          'skid pad and packed snow runs: false decisions; wet 0.65 lies in the hysteresis).')
     rows = []
     summary = {}
     for (key, mph), values in result.delays.items():
@@ -491,10 +500,11 @@ def print_delays(result: DelayResult, seeds: int) -> dict:
         summary[(key, mph)] = (p95, blend_p95)
         rows.append(
             [key, mph, fmt_ms(percentile(values, 50)), fmt_ms(p95), fmt_ms(max(values)),
-             fmt_ms(percentile(blend, 50)), fmt_ms(blend_p95), result.pre_low[(key, mph)]]
+             fmt_ms(percentile(blend, 50)), fmt_ms(blend_p95), result.pre_low[(key, mph)],
+             result.lows_before[(key, mph)]]
         )
     print(table(['transition', 'mph', 'median', 'p95', 'max', 'blend median', 'blend p95',
-                 'pre'], rows))
+                 'pre', 'lows before'], rows))
     return summary
 
 
@@ -778,7 +788,15 @@ def variants(config: PipelineConfig) -> dict[str, PipelineConfig]:
                            validity=replace(config.validity, window_s=0.5, min_coverage=0.5))
     return {
         'default': config,
-        'previous default (gamma 0.8, LRT 0.75 s / 45, no gate)': replace(
+        'previous default (constant weighted threshold 10)': replace(
+            config, detector=replace(d, weighted_speed_exponent=0.0)),
+        'threshold speed exponent 1': replace(
+            config, detector=replace(d, weighted_speed_exponent=1.0)),
+        'threshold speed exponent 3': replace(
+            config, detector=replace(d, weighted_speed_exponent=3.0)),
+        'threshold speed exponent 2, no upper speed limit': replace(
+            config, detector=replace(d, weighted_max_speed_mps=100.0)),
+        'earlier default (gamma 0.8, LRT 0.75 s / 45, no gate)': replace(
             old_validity, filter=replace(f, fused=replace(f.fused, variance_gain=0.8)),
             detector=lrt,
         ),
@@ -792,8 +810,10 @@ def variants(config: PipelineConfig) -> dict[str, PipelineConfig]:
         ),
         'weighted enter 0.62': replace(config, detector=replace(d, weighted_enter_margin=0.02)),
         'weighted enter 0.66': replace(config, detector=replace(d, weighted_enter_margin=0.06)),
-        'weighted threshold 6': replace(config, detector=replace(d, weighted_threshold=6.0)),
-        'weighted threshold 16': replace(config, detector=replace(d, weighted_threshold=16.0)),
+        'weighted threshold 6 at 30 mph': replace(
+            config, detector=replace(d, weighted_threshold=6.0)),
+        'weighted threshold 16 at 30 mph': replace(
+            config, detector=replace(d, weighted_threshold=16.0)),
         'no steering gate': replace(config, steering=replace(st, gate_force_n=0.0)),
         'steering gate at every speed': replace(
             config, steering=replace(st, gate_below_speed_mps=100.0)),
@@ -852,11 +872,13 @@ def compare_section(config: PipelineConfig, seeds: int, duration_s: float) -> No
         flaps = sum(r[1] for r in false.ice)
         per_speed = ' '.join(f'{c / h:.0f}' for c, h, _ in false.per_speed.values())
         valid = ' '.join(f'{100 * false.valid[m]:.0f}' for m in (10, 20))
+        before = sum(delays.lows_before.values())
         rows.append([name, fmt_ms(percentile(pooled, 50)), fmt_ms(percentile(pooled, 95)),
-                     fmt_ms(worst), f'{fa / hours:.1f}', per_speed, valid, flaps])
-    print('delays: skid pad and packed snow at 20-50 mph; false/h: long_dry_drive, '
-          '10/20/30/40/50 mph')
-    print(table(['variant', 'delay median', 'p95 pooled', 'worst cell p95', 'false/h dry',
+                     fmt_ms(worst), before, f'{fa / hours:.1f}', per_speed, valid, flaps])
+    print('delays: skid pad and packed snow at 20-50 mph ("dry lows before": false low '
+          'decisions on their dry approach); false/h: long_dry_drive, 10/20/30/40/50 mph')
+    print(table(['variant', 'delay median', 'p95 pooled', 'worst cell p95', 'dry lows before',
+                 'false/h dry',
                  'false/h by speed', '% valid 10 20 mph', 'ice 1->0'], rows))
 
 
@@ -934,7 +956,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     sections = set(args.sections.split(','))
     config = load_pipeline_config(args.params_file)
-    seeds = args.seeds or (3 if args.quick else 10)
+    seeds = args.seeds or (3 if args.quick else 20)
     dry_s = 3600.0 * (args.dry_hours or (1 / 6 if args.quick else 1.0))
     dry_seeds = 1 if args.quick else 2
     plots = not args.no_plots
@@ -952,6 +974,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if 'delay' in sections:
         delays = delay_section(config, seeds)
         summary['delay'] = print_delays(delays, seeds)
+        summary['dry_lows_before'] = sum(
+            n for (key, _), n in delays.lows_before.items() if key in TARGET_TRANSITIONS)
         steady += delays.steady
         if plots:
             plot_delays(delays, args.out_dir / 'decision_delays.png')
@@ -992,6 +1016,8 @@ def _print_targets(summary: dict) -> None:
                 rows.append([f'  {key} p95 by speed',
                              ' '.join(f'{m}:{fmt_ms(cells[(key, m)])}'
                                       for m in TARGET_SPEEDS_MPH), ''])
+        rows.append(['  false low decisions on the dry approach of those runs (10-50 mph)',
+                     str(summary['dry_lows_before']), status(summary['dry_lows_before'] == 0)])
     if 'false' in summary:
         f = summary['false']
         rows.append(['zero false low decisions, dry 10-50 mph',

@@ -128,6 +128,15 @@ change_detector_node:
     weighted_exit_margin: 0.03        # [-] weighted_cusum: leaving test midpoint =
                                       #     mu_threshold_off + this
     weighted_span: 0.2                # [-] weighted_cusum: distance of the two hypotheses
-    weighted_threshold: 10.0          # [-] weighted_cusum: alarm level of the CUSUM
+    weighted_threshold: 10.0          # [-] weighted_cusum: alarm level of the CUSUM (leaving
+                                      #     low friction; entering it at the reference speed)
+    weighted_reference_speed_mps: 13.4  # [m/s] entering alarm level = weighted_threshold x
+                                      #     (this / v)^exponent: 30 mph keeps 10 ...
+    weighted_speed_exponent: 2.0      # [-] ... the slip change of a manoeuvre goes as a_y / v^2
+                                      #     (2.2); 0 = constant (10 mph: 90, 20 mph: 22.5)
+    weighted_min_speed_mps: 2.0       # [m/s] speeds below (or not finite) count as this ...
+    weighted_max_speed_mps: 17.9      # [m/s] ... and above (40 mph) as this: a floor of 5.6
+                                      #     (3.6 at 50 mph decided on a dry dip of the
+                                      #     skid_pad_50mph regression bag)
     mu_sigma_gain: 2.1                # [-] weighted_cusum: noise of the filtered mu per unit
                                       #     of its standard error mu_sigma (filter_node)

@@ -25,10 +25,20 @@ ratio of one sample is span (m - y_k) / s_k^2, summed per independent sample (di
 ``decorrelation_s`` in samples) into the CUSUM g = max(0, g + step) (the running form of
 eq. 1.13), and low friction is entered when g exceeds ``weighted_threshold`` with
 m = ``mu_threshold`` + ``weighted_enter_margin``; once low, the mirrored test with
-m = ``mu_threshold_off`` + ``weighted_exit_margin`` leaves
-it. The weights make the test variance aware: the force noise falls with mu (eq. 1.1),
-so on a real drop the evidence grows quickly, while on a rough stretch, where the mean
-falls because the variance rises (section 1.3.2), the same low reading counts little.
+m = ``mu_threshold_off`` + ``weighted_exit_margin`` leaves it.
+The entering threshold is scheduled on the speed v of each sample:
+h(v) = ``weighted_threshold`` (``weighted_reference_speed_mps`` / v)^``weighted_speed_exponent``,
+v limited to [``weighted_min_speed_mps``, ``weighted_max_speed_mps``]. A manoeuvre of lateral
+acceleration a_y changes the wheel's slip angle as a_y / v^2 (section 2.2), a residual
+that mu_sigma does not contain, so slower driving needs more evidence; and the time the
+applicator leaves (L / v, Table 1.1) is shortest at speed, where a lower threshold
+decides sooner; the upper speed limit keeps a floor under it, which the rough-road noise
+still needs. Exponent 0 (or no speed given) is a constant threshold; a non-finite speed
+counts as the minimum speed. Leaving low friction keeps the constant threshold: at
+speed a lower one would make a false "high" on ice easier. The weights make the test
+variance aware: the force noise falls with mu (eq. 1.1), so on a real drop the evidence
+grows quickly, while on a rough stretch, where the mean falls because the variance rises
+(section 1.3.2), the same low reading counts little.
 Both sums restart at every switch; ``min_dwell_s`` holds as for the other methods. The
 level is the exponentially weighted mean (``reference_time_constant_s``) since the last
 switch.
@@ -96,6 +106,10 @@ class ChangeDetectorConfig:
     weighted_exit_margin: float = 0.03
     weighted_span: float = 0.2
     weighted_threshold: float = 10.0
+    weighted_reference_speed_mps: float = 13.4
+    weighted_speed_exponent: float = 2.0
+    weighted_min_speed_mps: float = 2.0
+    weighted_max_speed_mps: float = 17.9
     mu_sigma_gain: float = 2.1
 
     def __post_init__(self) -> None:
@@ -131,6 +145,17 @@ class ChangeDetectorConfig:
             )
         require_positive('change_detector.weighted_span', self.weighted_span)
         require_positive('change_detector.weighted_threshold', self.weighted_threshold)
+        require_positive('change_detector.weighted_reference_speed_mps',
+                         self.weighted_reference_speed_mps)
+        require_in_range('change_detector.weighted_speed_exponent',
+                         self.weighted_speed_exponent, 0.0, 4.0)
+        require_positive('change_detector.weighted_min_speed_mps', self.weighted_min_speed_mps)
+        require_positive('change_detector.weighted_max_speed_mps', self.weighted_max_speed_mps)
+        if self.weighted_max_speed_mps < self.weighted_min_speed_mps:
+            raise ConfigError(
+                f'change_detector.weighted_max_speed_mps = {self.weighted_max_speed_mps} '
+                f'must be >= weighted_min_speed_mps = {self.weighted_min_speed_mps}'
+            )
         require_positive('change_detector.mu_sigma_gain', self.mu_sigma_gain)
 
     @property
@@ -142,6 +167,15 @@ class ChangeDetectorConfig:
     def weighted_exit_mu(self) -> float:
         """Midpoint m of its leaving test: mu_threshold_off + margin."""
         return self.mu_threshold_off + self.weighted_exit_margin
+
+    def weighted_enter_threshold(self, speed_mps: np.ndarray | None) -> np.ndarray | float:
+        """Entering threshold h(v) of the weighted CUSUM per sample (module docstring)."""
+        if speed_mps is None or self.weighted_speed_exponent == 0.0:
+            return self.weighted_threshold
+        v = np.clip(np.nan_to_num(speed_mps, nan=0.0, posinf=0.0, neginf=0.0),
+                    self.weighted_min_speed_mps, self.weighted_max_speed_mps)
+        ratio = self.weighted_reference_speed_mps / v
+        return self.weighted_threshold * ratio**self.weighted_speed_exponent
 
 
 @dataclass(frozen=True)
@@ -172,6 +206,7 @@ class _Change(NamedTuple):
     onset: int
     mu_before: float
     statistic: float
+    threshold: float
 
 
 class DetectorOutput(NamedTuple):
@@ -246,9 +281,11 @@ class ChangeDetector:
         mu: np.ndarray,
         valid: np.ndarray | None = None,
         mu_sigma: np.ndarray | None = None,
+        speed_mps: np.ndarray | None = None,
     ) -> DetectorOutput:
         """Run the detector on one batch of filtered mu; ``valid`` marks usable samples,
-        ``mu_sigma`` (the estimate's standard error) weights the ``weighted_cusum``."""
+        ``mu_sigma`` (the estimate's standard error) weights the ``weighted_cusum`` and
+        ``speed_mps`` schedules its entering threshold."""
         y = as_batch('mu', mu)
         n = y.shape[0]
         v = good_samples(y, valid)
@@ -256,7 +293,9 @@ class ChangeDetector:
         channels = np.stack((v.astype(np.float64), yv, yv * yv))
         if self._config.method == 'weighted_cusum':
             sigma = None if mu_sigma is None else as_batch('mu_sigma', mu_sigma, n)
-            return self._process_weighted(y, v, channels, sigma)
+            speed = None if speed_mps is None else as_batch('speed_mps', speed_mps, n)
+            enter = np.broadcast_to(self._config.weighted_enter_threshold(speed), (n,))
+            return self._process_weighted(y, v, channels, sigma, enter)
         test = self._test.process(channels)
         delayed = self._delay.process(channels, (self._window,))[0]
         count = test[0]
@@ -274,7 +313,8 @@ class ChangeDetector:
             if fired is None:
                 break
             k, mu_before, onset = fired
-            changes.append(_Change(self._index + k, onset, mu_before, float(statistic[k])))
+            changes.append(_Change(self._index + k, onset, mu_before, float(statistic[k]),
+                                   self._threshold))
 
             self._reference.restart()
             self._reference_count = 0.0
@@ -288,7 +328,8 @@ class ChangeDetector:
         return DetectorOutput(low, statistic, level, events)
 
     def _process_weighted(
-        self, y: np.ndarray, v: np.ndarray, channels: np.ndarray, mu_sigma: np.ndarray | None
+        self, y: np.ndarray, v: np.ndarray, channels: np.ndarray,
+        mu_sigma: np.ndarray | None, enter_threshold: np.ndarray,
     ) -> DetectorOutput:
         """Variance-weighted CUSUM decision (module docstring) on one batch."""
         cfg = self._config
@@ -303,6 +344,7 @@ class ChangeDetector:
             False: weight * (cfg.weighted_enter_mu - deviation),
             True: weight * (deviation - cfg.weighted_exit_mu),
         }
+        thresholds = {False: enter_threshold, True: np.full(n, cfg.weighted_threshold)}
         time = self._index + np.arange(n)
         low = np.empty(n, dtype=bool)
         statistic = np.zeros(n)
@@ -316,7 +358,7 @@ class ChangeDetector:
             g = totals - np.minimum(np.minimum.accumulate(totals), 0.0)
             zeros = np.where(g <= 0.0, time[pos:], -1)
             zeros = np.maximum(np.maximum.accumulate(zeros), self._weighted_zero)
-            fire = (g > cfg.weighted_threshold) & v[pos:]
+            fire = (g > thresholds[self._low][pos:]) & v[pos:]
             fire[0] &= not switched
             if self._last_switch is not None:
                 fire &= time[pos:] - self._last_switch >= self._dwell
@@ -335,7 +377,8 @@ class ChangeDetector:
             k = pos + stop
             finite = np.flatnonzero(np.isfinite(level[pos:k]))
             before = float(level[pos + finite[-1]]) if finite.size else self._last_level
-            changes.append(_Change(int(time[k]), int(zeros[stop]) + 1, before, float(g[stop])))
+            changes.append(_Change(int(time[k]), int(zeros[stop]) + 1, before, float(g[stop]),
+                                   float(thresholds[self._low][k])))
             switches.append(k)
             self._low = not self._low
             self._last_switch = int(time[k])
@@ -376,7 +419,8 @@ class ChangeDetector:
             mu_after = float(level[k])
             if self._pending is not None:
                 onset, mu_before = self._pending.onset, self._pending.mu_before
-                statistic, threshold, method = self._pending.statistic, self._threshold, cfg.method
+                statistic, threshold = self._pending.statistic, self._pending.threshold
+                method = cfg.method
             else:
                 onset = index - self._window + 1
                 mu_before = level_before if np.isfinite(level_before) else mu_after

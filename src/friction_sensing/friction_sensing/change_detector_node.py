@@ -2,7 +2,8 @@
 
 Subscribes to `friction/estimate`, runs the likelihood-ratio test of eq. 1.12–1.13 (or
 the configured variant) on the filtered μ = filtered_force / normal_force (eq. 1.1; the
-message's `mu` is its smoothed, published form) in `DetectionStage`, and publishes a
+message's `mu` is its smoothed, published form; its `speed` schedules the weighted CUSUM's
+entering threshold) in `DetectionStage`, and publishes a
 `SurfaceChangeEvent` on `friction/surface_event` for every change of the decision, with
 the sample from which it holds and the estimated sample where the wheel crossed the
 change. Events are reliable and transient-local, so a late subscriber still gets the
@@ -48,9 +49,15 @@ class ChangeDetectorNode(PipelineStageNode):
         count = len(msg.mu)
         valid = np.asarray(msg.valid, bool)
         self.track(msg.first_sequence, count, int(np.count_nonzero(~valid)))
+        speed = np.asarray(msg.speed) if len(msg.speed) == count else None
+        if speed is None:
+            self.get_logger().warning(
+                f'friction/estimate has {len(msg.speed)} speed values for {count} samples '
+                '(a filter_node or bag from before the speed field?): the entering '
+                'threshold is not speed-scheduled for it', throttle_duration_sec=10.0)
         detection = self.timed(lambda: self.stage.process(
             np.asarray(msg.filtered_force) / msg.normal_force, valid,
-            np.asarray(msg.mu_stddev)))
+            np.asarray(msg.mu_stddev), speed))
         # stage index -> sequence number, through this batch (the input has no gaps
         # inside a batch; a change found across a gap is placed as if there was none)
         offset = msg.first_sequence - self._processed
@@ -65,8 +72,8 @@ class ChangeDetectorNode(PipelineStageNode):
                 method=METHODS.get(event.method, SurfaceChangeEvent.METHOD_LIKELIHOOD_RATIO),
                 low_friction=bool(event.low_friction))
             out.header.frame_id = msg.header.frame_id
-            out.header.stamp = self._stamp(batch_start, out.sequence, msg)
-            out.change_stamp = self._stamp(batch_start, out.change_sequence, msg)
+            out.header.stamp = self.stamp(batch_start, out.sequence, msg)
+            out.change_stamp = self.stamp(batch_start, out.change_sequence, msg)
             self._pub.publish(out)
             self.get_logger().info(
                 f'{"low" if out.low_friction else "high"} friction from sample {out.sequence}'
@@ -74,9 +81,11 @@ class ChangeDetectorNode(PipelineStageNode):
                 f'statistic {out.test_statistic:.1f} > {out.threshold:.1f}')
 
     @staticmethod
-    def _stamp(batch_start_ns: int, sequence: int, msg: FrictionEstimate):
+    def stamp(batch_start_ns: int, sequence: int, msg: FrictionEstimate):
+        """Acquisition time of `sequence` from the batch's stamp; a change placed before a
+        clock's zero (sim time starting at 0) is stamped 0 instead of failing."""
         offset_s = (sequence - msg.first_sequence) / msg.sample_rate
-        return Time(nanoseconds=batch_start_ns + round(offset_s * 1e9)).to_msg()
+        return Time(nanoseconds=max(0, batch_start_ns + round(offset_s * 1e9))).to_msg()
 
 
 def main(args: list[str] | None = None) -> None:

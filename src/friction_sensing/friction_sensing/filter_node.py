@@ -51,6 +51,7 @@ class FilterNode(PipelineStageNode):
             header=msg.header, first_sequence=msg.first_sequence, sample_rate=msg.sample_rate,
             mu=estimate.mu, mu_stddev=estimate.mu_sigma,
             filtered_force=estimate.filtered_force_n, valid=estimate.valid.tolist(),
+            speed=estimate.speed_mps,
             normal_force=self.config.friction.normal_force_n,
             filter_type=FILTER_TYPES[self.config.filter.filter_type])
         self._pub.publish(out)

@@ -10,10 +10,10 @@ The pipeline is split into the three stages that the three ROS nodes run:
   acceleration -> compensated force, flags | FLAG_UNCOMPENSATED;
 - ``EstimationStage`` (filter_node, section 1.4, eq. 1.1-1.11): compensated force,
   vertical acceleration, speed -> filtered force, published (smoothed) mu, its standard
-  error and validity;
+  error, validity and the speed;
 - ``DetectionStage`` (change_detector_node, section 1.4.5, eq. 1.12-1.13): the filtered
-  mu = filtered force / F_N (eq. 1.1, not the smoothed mu), validity, standard error
-  -> low-friction decision, test statistic and decision-change events.
+  mu = filtered force / F_N (eq. 1.1, not the smoothed mu), validity, standard error,
+  speed -> low-friction decision, test statistic and decision-change events.
 
 ``FrictionPipeline`` is exactly these three in sequence, so an offline run equals the
 node graph by construction. Every stage keeps its state between batches, so any split of
@@ -100,6 +100,8 @@ class Estimate:
     mu_sigma: np.ndarray
     valid: np.ndarray
     """bool: the estimate is usable (speed and share of good force samples)."""
+    speed_mps: np.ndarray
+    """Speed of each sample (a bad one holds the last good), the detector's schedule."""
 
 
 @dataclass(frozen=True)
@@ -266,7 +268,7 @@ class EstimationStage:
         good_count = self._coverage.process(force_good[None, :].astype(np.float64))[0]
         moving = speed_good & (speed >= validity.min_speed_mps)
         valid = moving & (good_count >= validity.min_coverage * self._coverage.window - 1e-9)
-        return Estimate(filtered, friction.mu, friction.mu_sigma, valid)
+        return Estimate(filtered, friction.mu, friction.mu_sigma, valid, held_speed)
 
 
 class DetectionStage:
@@ -283,10 +285,12 @@ class DetectionStage:
         )
 
     def process(
-        self, mu: np.ndarray, valid: np.ndarray | None, mu_sigma: np.ndarray | None = None
+        self, mu: np.ndarray, valid: np.ndarray | None, mu_sigma: np.ndarray | None = None,
+        speed_mps: np.ndarray | None = None,
     ) -> Detection:
-        """Run the detector on one batch of mu with its validity and standard error."""
-        out = self._detector.process(mu, valid, mu_sigma)
+        """Run the detector on one batch of mu with its validity, standard error and the
+        speed (which schedules the weighted CUSUM's entering threshold)."""
+        out = self._detector.process(mu, valid, mu_sigma, speed_mps)
         return Detection(out.low_friction.astype(np.uint8), out.statistic, out.events)
 
 
@@ -314,7 +318,7 @@ class FrictionPipeline:
         estimate = self.estimation.process(force, vertical_accel_mps2, speed_mps, bits)
         detection = self.detection.process(
             estimate.filtered_force_n / self.config.friction.normal_force_n,
-            estimate.valid, estimate.mu_sigma,
+            estimate.valid, estimate.mu_sigma, estimate.speed_mps,
         )
         return PipelineOutput(
             estimate.filtered_force_n,

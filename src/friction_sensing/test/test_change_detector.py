@@ -121,6 +121,50 @@ def test_weighted_cusum_discounts_a_dip_where_the_force_is_noisy():
     assert not ChangeDetector(config, FS).process(mu, None, rough).events
 
 
+def test_weighted_entering_threshold_follows_the_speed_schedule():
+    config = ChangeDetectorConfig(weighted_threshold=10.0, weighted_reference_speed_mps=13.4,
+                                  weighted_speed_exponent=2.0, weighted_min_speed_mps=2.0,
+                                  weighted_max_speed_mps=26.8)
+    speed = np.array([13.4, 26.8, 40.0, 6.7, 1.0, np.nan, np.inf])
+    np.testing.assert_allclose(config.weighted_enter_threshold(speed),
+                               [10.0, 2.5, 2.5, 40.0, 448.9, 448.9, 448.9], rtol=1e-12)
+    assert config.weighted_enter_threshold(None) == 10.0
+    flat = replace(config, weighted_speed_exponent=0.0)
+    assert flat.weighted_enter_threshold(speed) == 10.0
+
+
+def test_a_marginal_dip_decides_at_speed_but_not_when_slow():
+    # The same dip and noise: its largest CUSUM value G is the entering threshold at the
+    # reference speed; 20 % faster it decides (threshold G / 1.44), 20 % slower not.
+    mu = filtered_mu([(0.8, 10.0), (0.58, 0.3), (0.8, 10.0)], seed=13, noise=0.01)
+    sigma = np.full(mu.size, 0.02)
+    never = ChangeDetectorConfig(weighted_threshold=1e9, weighted_speed_exponent=0.0)
+    peak = ChangeDetector(never, FS).process(mu, None, sigma).statistic.max()
+    assert peak > 1.0
+    config = ChangeDetectorConfig(weighted_threshold=peak, weighted_max_speed_mps=30.0)
+    v_ref = config.weighted_reference_speed_mps
+    fast = ChangeDetector(config, FS).process(mu, None, sigma, np.full(mu.size, 1.2 * v_ref))
+    slow = ChangeDetector(config, FS).process(mu, None, sigma, np.full(mu.size, v_ref / 1.2))
+    down = fast.events[0]
+    assert down.low_friction and down.threshold == pytest.approx(peak / 1.44)
+    assert down.statistic > down.threshold
+    assert not slow.low_friction.any() and slow.events == []
+    # without a speed the threshold is the constant one: g only reaches it, never exceeds
+    assert ChangeDetector(config, FS).process(mu, None, sigma).events == []
+
+
+def test_leaving_low_friction_keeps_the_constant_threshold():
+    mu = filtered_mu([(0.8, 20.0), (0.3, 10.0), (0.8, 10.0)], seed=11)
+    sigma = np.full(mu.size, 0.02)
+    config = ChangeDetectorConfig()
+    slow = np.full(mu.size, 4.0)
+    down, up = ChangeDetector(config, FS).process(mu, None, sigma, slow).events
+    assert down.threshold == pytest.approx(config.weighted_threshold * (13.4 / 4.0) ** 2)
+    assert not up.low_friction and up.threshold == config.weighted_threshold
+    assert [e.index for e in ChangeDetector(config, FS).process(mu, None, sigma).events][1] \
+        == up.index
+
+
 def test_window_variance_mode_reacts_to_a_spread_change():
     # Same level, spread 0.02 -> 0.07: only the "window" mode (theta with the window's
     # own MLE variance) sees a change; the decision stays high in both.
@@ -179,14 +223,16 @@ def test_batch_split_invariance(cuts, method):
     valid = np.ones(mu.size, bool)
     valid[3000:3100] = False
     sigma = np.linspace(0.01, 0.03, mu.size)
+    speed = np.linspace(25.0, 5.0, mu.size)
     config = ChangeDetectorConfig(
         method=method, min_dwell_s=0.5, min_reference_s=0.5, **FAST
     )
-    whole = ChangeDetector(config, FS, onset_lag_samples=30).process(mu, valid, sigma)
+    whole = ChangeDetector(config, FS, onset_lag_samples=30).process(mu, valid, sigma, speed)
     stage = ChangeDetector(config, FS, onset_lag_samples=30)
     parts = [
-        stage.process(m, v, g)
-        for m, v, g in zip(*(np.split(a, cuts) for a in (mu, valid, sigma)), strict=True)
+        stage.process(m, v, g, u)
+        for m, v, g, u in zip(*(np.split(a, cuts) for a in (mu, valid, sigma, speed)),
+                              strict=True)
     ]
     np.testing.assert_array_equal(
         np.concatenate([p.low_friction for p in parts]), whole.low_friction
@@ -204,6 +250,7 @@ def test_batch_split_invariance(cuts, method):
         assert a.mu_before == pytest.approx(b.mu_before, rel=1e-9)
         assert a.mu_after == pytest.approx(b.mu_after, rel=1e-9)
         assert a.statistic == pytest.approx(b.statistic, rel=1e-9)
+        assert a.threshold == pytest.approx(b.threshold, rel=1e-12)
 
 
 @settings(max_examples=30, deadline=None)
@@ -228,6 +275,10 @@ def test_outputs_are_finite_for_any_input(values, method):
         ({'method': 'glr'}, "unknown change_detector.method 'glr'"),
         ({'test_window_s': -0.25}, 'test_window_s'),
         ({'threshold': 0.0}, 'threshold'),
+        ({'weighted_speed_exponent': -1.0}, r'weighted_speed_exponent must be in \[0.0, 4.0\]'),
+        ({'weighted_reference_speed_mps': 0.0}, 'weighted_reference_speed_mps'),
+        ({'weighted_min_speed_mps': float('nan')}, 'weighted_min_speed_mps'),
+        ({'weighted_min_speed_mps': 20.0}, 'weighted_max_speed_mps = 17.9 must be >= '),
     ],
 )
 def test_config_validation(kwargs, message):

@@ -38,7 +38,8 @@ def run_stages(config, run, cuts):
         estimate = estimation.process(force, part['vertical_accel_mps2'], part['speed_mps'], flags)
         filtered_mu = estimate.filtered_force_n / config.friction.normal_force_n
         outputs.append((force, flags, estimate,
-                        detection.process(filtered_mu, estimate.valid, estimate.mu_sigma)))
+                        detection.process(filtered_mu, estimate.valid, estimate.mu_sigma,
+                                          estimate.speed_mps)))
     return outputs
 
 
@@ -61,6 +62,7 @@ def test_stages_fed_batch_by_batch_equal_the_pipeline_exactly(cuts, filter_type,
         np.testing.assert_array_equal(out.mu, estimate.mu)
         np.testing.assert_array_equal(out.mu_sigma, estimate.mu_sigma)
         np.testing.assert_array_equal(out.valid, estimate.valid)
+        np.testing.assert_array_equal(estimate.speed_mps, pieces['speed_mps'][i])
         np.testing.assert_array_equal(out.low_friction, detection.low_friction)
         assert out.events == detection.events
     # ... and, within rounding, the pipeline run in one batch
@@ -92,7 +94,7 @@ def test_stage_outputs_types_and_events():
     assert estimate.valid.dtype == bool
     detection = DetectionStage(config).process(
         estimate.filtered_force_n / config.friction.normal_force_n, estimate.valid,
-        estimate.mu_sigma,
+        estimate.mu_sigma, estimate.speed_mps,
     )
     assert detection.low_friction.dtype == np.uint8
     assert detection.statistic.dtype == np.float64

@@ -5,9 +5,9 @@ counts:
   /roadwatch/pavement_temperature: 150
   /friction/estimate: 3000
   /friction/surface_event: 0
-  /applicator/command: 396
-  /applicator/state: 1190
-  /diagnostics (controller_node): 79
+  /applicator/command: 391
+  /applicator/state: 1173
+  /diagnostics (controller_node): 78
 decisions: []
 mu_segments:
 - from_s: 0.0
@@ -20,5 +20,5 @@ relay_ended_off: true
 alerts:
 - reason: friction_invalid
   from_s: 76.0
-  to_s: 79.0
-  reports: 4
+  to_s: 78.0
+  reports: 3

@@ -9,12 +9,12 @@ counts:
   /applicator/state: 615
   /diagnostics (controller_node): 40
 decisions:
-- sequence: 4377
+- sequence: 4381
   time_s: 10.95
   change_sequence: 4321
   low_friction: true
-  mu_before: 0.83
-  mu_after: 0.484
+  mu_before: 0.829
+  mu_after: 0.405
 mu_segments:
 - from_s: 0.0
   to_s: 10.75
@@ -35,7 +35,7 @@ applicator_edges:
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 14.1
+  time_s: 14.2
 - applicator_on: false
   time_s: 38.5
 relay_ended_off: true

@@ -5,16 +5,16 @@ counts:
   /roadwatch/pavement_temperature: 112
   /friction/estimate: 2238
   /friction/surface_event: 1
-  /applicator/command: 298
-  /applicator/state: 891
+  /applicator/command: 297
+  /applicator/state: 889
   /diagnostics (controller_node): 59
 decisions:
-- sequence: 15207
-  time_s: 38.0
+- sequence: 15220
+  time_s: 38.05
   change_sequence: 15138
   low_friction: true
-  mu_before: 0.798
-  mu_after: 0.61
+  mu_before: 0.796
+  mu_after: 0.593
 mu_segments:
 - from_s: 0.0
   to_s: 36.9

@@ -5,16 +5,16 @@ counts:
   /roadwatch/pavement_temperature: 45
   /friction/estimate: 895
   /friction/surface_event: 1
-  /applicator/command: 130
-  /applicator/state: 388
+  /applicator/command: 129
+  /applicator/state: 343
   /diagnostics (controller_node): 25
 decisions:
-- sequence: 6037
-  time_s: 15.1
+- sequence: 6022
+  time_s: 15.05
   change_sequence: 5974
   low_friction: true
-  mu_before: 0.855
-  mu_after: 0.587
+  mu_before: 0.857
+  mu_after: 0.607
 mu_segments:
 - from_s: 0.0
   to_s: 14.75
@@ -39,7 +39,7 @@ applicator_edges:
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 15.3
+  time_s: 15.4
 - applicator_on: false
   time_s: 23.05
 relay_ended_off: true
