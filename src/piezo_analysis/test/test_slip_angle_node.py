@@ -174,10 +174,12 @@ def test_sequence_gap_is_counted_in_diagnostics(data, ros):
     batches = split_into_batches(data['trace'].time_s, data['trace'].voltage_v, RATE_HZ)
     publish(node, listener, batches[:20] + batches[21:30])
     assert node.stream.gaps == 1
+    # a report made while the last batches were still being analysed can arrive after
+    # them: wait for the one made after all 29
     assert listener.spin_until(lambda: listener.diagnostics
-                               and listener.diagnostic_values()['gaps'] == '1')
+                               and listener.diagnostic_values()['samples'] == str(29 * 100))
     values = listener.diagnostic_values()
-    assert values['samples'] == str(29 * 100)
+    assert values['gaps'] == '1'
     assert float(values['buffer_length_s']) == pytest.approx(0.899)  # restarted at 2.1 s
     assert values['patches_ok'] == str(len(listener.estimates)) == '1'  # the one at 0.4 s
 
