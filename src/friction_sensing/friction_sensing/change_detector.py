@@ -75,6 +75,7 @@ from friction_sensing.validation import (
     require_choice,
     require_in_range,
     require_non_negative,
+    require_not_below,
     require_positive,
     seconds_to_samples,
 )
@@ -127,10 +128,7 @@ class ChangeDetectorConfig:
         require_positive('change_detector.cusum_threshold', self.cusum_threshold)
         on = require_in_range('change_detector.mu_threshold', self.mu_threshold, 0.0, 1.0)
         off = require_in_range('change_detector.mu_threshold_off', self.mu_threshold_off, 0.0, 1.0)
-        if off < on:
-            raise ConfigError(
-                f'change_detector.mu_threshold_off = {off} must be >= mu_threshold = {on}'
-            )
+        require_not_below('change_detector.mu_threshold_off', off, 'mu_threshold', on)
         require_non_negative('change_detector.min_dwell_s', self.min_dwell_s)
         require_in_range('change_detector.weighted_enter_margin', self.weighted_enter_margin,
                          -0.5, 0.5)
@@ -151,11 +149,8 @@ class ChangeDetectorConfig:
                          self.weighted_speed_exponent, 0.0, 4.0)
         require_positive('change_detector.weighted_min_speed_mps', self.weighted_min_speed_mps)
         require_positive('change_detector.weighted_max_speed_mps', self.weighted_max_speed_mps)
-        if self.weighted_max_speed_mps < self.weighted_min_speed_mps:
-            raise ConfigError(
-                f'change_detector.weighted_max_speed_mps = {self.weighted_max_speed_mps} '
-                f'must be >= weighted_min_speed_mps = {self.weighted_min_speed_mps}'
-            )
+        require_not_below('change_detector.weighted_max_speed_mps', self.weighted_max_speed_mps,
+                          'weighted_min_speed_mps', self.weighted_min_speed_mps)
         require_positive('change_detector.mu_sigma_gain', self.mu_sigma_gain)
 
     @property

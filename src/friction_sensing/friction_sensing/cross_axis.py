@@ -35,15 +35,15 @@ class CrossAxisCanceller:
         period: int,
         sample_rate_hz: float,
     ) -> None:
-        def band() -> tuple[ButterworthLowPass, ButterworthLowPass, LastGoodHold]:
+        def band() -> tuple[ButterworthLowPass, ButterworthLowPass]:
             return (
                 ButterworthLowPass(ButterworthConfig(2, high_hz), sample_rate_hz),
                 ButterworthLowPass(ButterworthConfig(2, low_hz), sample_rate_hz),
-                LastGoodHold(),
             )
 
         self._lateral_band = band()
         self._vertical_band = band()
+        self._vertical_hold = LastGoodHold()
         self._period = period
         self._sums = ExponentialSum(
             forgetting_factor(time_constant_s, sample_rate_hz / period), 2
@@ -60,7 +60,8 @@ class CrossAxisCanceller:
     ) -> tuple[np.ndarray, np.ndarray]:
         """(lateral - c * high-passed vertical, c per sample) for one batch."""
         lat = _band_pass(self._lateral_band, lateral, lateral_good)[0]
-        ver, high_passed = _band_pass(self._vertical_band, vertical, vertical_good)
+        ver, vertical_slow = _band_pass(self._vertical_band, vertical, vertical_good)
+        high_passed = self._vertical_hold.process(vertical, vertical_good) - vertical_slow
         n = lateral.shape[0]
         updates = np.flatnonzero((self._index + np.arange(n)) % self._period == 0)
         coefficient = np.full(n, np.nan)
@@ -78,11 +79,9 @@ class CrossAxisCanceller:
 
 
 def _band_pass(
-    filters: tuple[ButterworthLowPass, ButterworthLowPass, LastGoodHold],
-    x: np.ndarray,
-    good: np.ndarray,
+    filters: tuple[ButterworthLowPass, ButterworthLowPass], x: np.ndarray, good: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(band-passed, high-passed) ``x``; bad samples held at the last good value."""
-    high, low, hold = filters
+    """(band-passed ``x``, its low-passed part); bad samples hold the last good value."""
+    high, low = filters
     slow = low.process(x, good)
-    return high.process(x, good) - slow, hold.process(x, good) - slow
+    return high.process(x, good) - slow, slow

@@ -68,6 +68,7 @@ from friction_sensing.validation import (
     require_choice,
     require_int,
     require_non_negative,
+    require_not_below,
     require_number,
     require_positive,
     seconds_to_samples,
@@ -115,8 +116,7 @@ class SteeringCompensationConfig:
         require_positive('steering.lpf_cutoff_hz', self.lpf_cutoff_hz)
         low = require_number('steering.lag_min_s', self.lag_min_s)
         high = require_number('steering.lag_max_s', self.lag_max_s)
-        if high < low:
-            raise ConfigError(f'steering.lag_max_s = {high} is below lag_min_s = {low}')
+        require_not_below('steering.lag_max_s', high, 'lag_min_s', low)
         require_positive('steering.lag_step_s', self.lag_step_s)
         require_positive('steering.delay_time_constant_s', self.delay_time_constant_s)
         require_number('steering.initial_scale_n_per_mps2', self.initial_scale_n_per_mps2)

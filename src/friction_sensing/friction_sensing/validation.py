@@ -48,6 +48,13 @@ def require_in_range(name: str, value: object, low: float, high: float) -> float
     return number
 
 
+def require_not_below(name: str, value: float, low_name: str, low: float) -> float:
+    """Return ``value`` if it is at least ``low``, the value of parameter ``low_name``."""
+    if value < low:
+        raise ConfigError(f'{name} = {value} must be >= {low_name} = {low}')
+    return value
+
+
 def require_choice(name: str, value: object, choices: Iterable[str]) -> str:
     """Return ``value`` if it is one of ``choices``."""
     allowed = tuple(choices)
