@@ -4,10 +4,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from friction_sensing.errors import ConfigError
 from friction_sensing.linear_filters import StreamingFilter, butterworth_sos
 from friction_sensing.sample_quality import LastGoodHold, as_batch, good_samples
-from friction_sensing.validation import require_int, require_positive
+from friction_sensing.validation import require_below_nyquist, require_int, require_positive
 
 
 @dataclass(frozen=True)
@@ -31,12 +30,7 @@ class ButterworthLowPass:
     """
 
     def __init__(self, config: ButterworthConfig, sample_rate_hz: float) -> None:
-        nyquist = 0.5 * sample_rate_hz
-        if config.cutoff_hz >= nyquist:
-            raise ConfigError(
-                f'butterworth.cutoff_hz = {config.cutoff_hz} must be below the Nyquist '
-                f'frequency {nyquist} Hz'
-            )
+        require_below_nyquist('butterworth.cutoff_hz', config.cutoff_hz, sample_rate_hz)
         self._filter = StreamingFilter.from_sos(
             butterworth_sos(config.order, config.cutoff_hz, sample_rate_hz)
         )

@@ -65,6 +65,7 @@ from friction_sensing.exponential_sums import ExponentialSum, forgetting_factor
 from friction_sensing.linear_filters import StreamingFilter, lead_sos
 from friction_sensing.sample_quality import LastGoodHold, as_batch, good_samples
 from friction_sensing.validation import (
+    require_below_nyquist,
     require_choice,
     require_int,
     require_non_negative,
@@ -212,17 +213,13 @@ class SteeringSignals:
     def __init__(self, config: SteeringCompensationConfig, sample_rate_hz: float,
                  period: int) -> None:
         self._config = config
-        nyquist = 0.5 * sample_rate_hz
         lpf = ButterworthConfig(order=config.lpf_order, cutoff_hz=config.lpf_cutoff_hz)
         self._force_lpf = ButterworthLowPass(lpf, sample_rate_hz)
         self._accel_lpf = ButterworthLowPass(lpf, sample_rate_hz)
         self._lead = None
         if config.lead_response_hz > 0.0:
-            if config.lead_cutoff_hz >= nyquist:
-                raise ConfigError(
-                    f'steering.lead_cutoff_hz = {config.lead_cutoff_hz} must be below the '
-                    f'Nyquist frequency {nyquist} Hz'
-                )
+            require_below_nyquist('steering.lead_cutoff_hz', config.lead_cutoff_hz,
+                                  sample_rate_hz)
             self._lead = StreamingFilter.from_sos(lead_sos(
                 config.lead_response_hz, config.lead_damping, config.lead_cutoff_hz,
                 sample_rate_hz,
@@ -238,11 +235,8 @@ class SteeringSignals:
         self._speed_hold = LastGoodHold(config.min_speed_mps)
         self._cross_axis = None
         if config.cross_axis_removal:
-            if config.cross_axis_high_hz >= nyquist:
-                raise ConfigError(
-                    f'steering.cross_axis_high_hz = {config.cross_axis_high_hz} must be below '
-                    f'the Nyquist frequency {nyquist} Hz'
-                )
+            require_below_nyquist('steering.cross_axis_high_hz', config.cross_axis_high_hz,
+                                  sample_rate_hz)
             self._cross_axis = CrossAxisCanceller(
                 config.cross_axis_low_hz, config.cross_axis_high_hz,
                 config.cross_axis_time_constant_s, period, sample_rate_hz,

@@ -55,6 +55,14 @@ def require_not_below(name: str, value: float, low_name: str, low: float) -> flo
     return value
 
 
+def require_below_nyquist(name: str, cutoff_hz: float, sample_rate_hz: float) -> float:
+    """Return ``cutoff_hz`` if it is below the Nyquist frequency of ``sample_rate_hz``."""
+    nyquist = 0.5 * sample_rate_hz
+    if cutoff_hz >= nyquist:
+        raise ConfigError(f'{name} = {cutoff_hz} must be below the Nyquist frequency {nyquist} Hz')
+    return cutoff_hz
+
+
 def require_choice(name: str, value: object, choices: Iterable[str]) -> str:
     """Return ``value`` if it is one of ``choices``."""
     allowed = tuple(choices)

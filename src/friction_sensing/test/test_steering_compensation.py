@@ -160,6 +160,15 @@ def test_config_validation(kwargs, message):
         SteeringCompensationConfig(**kwargs)
 
 
+@pytest.mark.parametrize(('kwargs', 'name'), [
+    ({'lead_response_hz': 1.2, 'lead_cutoff_hz': 250.0}, 'steering.lead_cutoff_hz'),
+    ({'cross_axis_removal': True, 'cross_axis_high_hz': 300.0}, 'steering.cross_axis_high_hz'),
+])
+def test_a_cutoff_above_the_nyquist_frequency_names_its_parameter(kwargs, name):
+    with pytest.raises(ConfigError, match=f'{name} = .* must be below the Nyquist frequency'):
+        SteeringCompensator(SteeringCompensationConfig(**kwargs), 400.0)
+
+
 def relative_run(seconds, gain_m, speed_mps, seed):
     """Force = F0 (1 + k a / v^2) on dry (mu 0.85) then ice (0.15) from half-way."""
     rng = np.random.default_rng(seed)
