@@ -8,7 +8,9 @@ graph is matched, then plays the bag's inputs with the `play` tool (`publish_clo
 `rate_factor:=0`: as fast as the subscribers take the messages, reliable keep-all) and
 records what the graph publishes. After the bag the clock runs on for TAIL_S of data time,
 as it would on the truck when the wheel stops reporting: the controller must then find the
-estimate stale and switch the applicator off.
+estimate stale and switch the applicator off. The clock then stands still until the
+recording is read, so the tail's timer-driven messages (the controller's reports) end at
+the same data time on a fast or a loaded machine.
 
 The controller judges its inputs by their age on the clock (an estimate older than 0.5 s
 is a fault), so the clock must not run ahead of the friction nodes. The graph's processes
@@ -279,17 +281,21 @@ class Arrivals:
 
 class ClockRunner:
     """Runs /clock on from `from_ns` once `ready()`, TAIL_STEP_S of data time per tick at
-    TAIL_RATE_FACTOR × real time, on a thread of its own until closed.
+    TAIL_RATE_FACTOR × real time, on a thread of its own until closed; it holds the clock
+    at `until_ns`, so what the graph publishes in the tail does not depend on how late the
+    recording is read on a busy machine.
 
-    It keeps running while the nodes are stopped: relay_node on the bag's time only sees
-    Ctrl-C while its clock advances.
+    After `run_free` it keeps running while the nodes are stopped: relay_node on the
+    bag's time only sees Ctrl-C while its clock advances.
     """
 
     def __init__(self, probe: TopicProbe, from_ns: int,
-                 ready: Callable[[], bool] = lambda: True) -> None:
+                 ready: Callable[[], bool] = lambda: True,
+                 until_ns: float = float('inf')) -> None:
         self._publisher = probe.publisher(CLOCK, Clock, 10)
         self.now_ns = from_ns
         self._ready = ready
+        self._until_ns = until_ns
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
@@ -297,14 +303,15 @@ class ClockRunner:
     def _run(self) -> None:
         step_ns = round(TAIL_STEP_S * 1e9)
         while not self._stop.wait(TAIL_STEP_S / TAIL_RATE_FACTOR):
-            if not self._ready():
+            if not self._ready() or self.now_ns + step_ns > self._until_ns:
                 continue
             self.now_ns += step_ns
             self._publisher.publish(Clock(clock=Time(nanoseconds=self.now_ns).to_msg()))
 
     def run_free(self) -> None:
-        """Tick from now on, ready or not."""
+        """Tick from now on, ready or not, without end."""
         self._ready = lambda: True
+        self._until_ns = float('inf')
 
     def close(self) -> None:
         self._stop.set()
@@ -361,7 +368,8 @@ def replay(bag: Path, overrides: Mapping[str, Mapping[str, object]] | None = Non
 
             def estimated() -> bool:
                 return len(probe.messages(ESTIMATE)) >= published[SAMPLES]
-            clock = ClockRunner(probe, end_ns, ready=estimated)
+            clock = ClockRunner(probe, end_ns, ready=estimated,
+                                until_ns=end_ns + round(TAIL_S * 1e9))
             wait_for(procs, lambda: procs['play'].poll() is not None, 60.0, 'the player to exit')
             code, out = interrupt(procs.pop('play'))
             if code != 0:
@@ -369,7 +377,8 @@ def replay(bag: Path, overrides: Mapping[str, Mapping[str, object]] | None = Non
                 raise RuntimeError(f'play exited with {code}; received so far: {got}\n{out}')
             wait_for(procs, estimated, timeout_s,
                      f'the estimates of all {published[SAMPLES]} sample batches')
-            wait_for(procs, lambda: clock.now_ns >= end_ns + TAIL_S * 1e9, 60.0, 'the tail')
+            wait_for(procs, lambda: clock.now_ns >= end_ns + round(TAIL_S * 1e9), 60.0,
+                     'the tail')
             time.sleep(0.2)  # the last command and state follow the last tick
             messages = {topic: probe.messages(topic) for topic in recorded}
             lag_s = arrivals.lag_s(messages[ESTIMATE])
