@@ -8,7 +8,7 @@ import threading
 from typing import TypeVar
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
@@ -63,8 +63,9 @@ def run_node(
 def spin_until_signal(done: Callable[[N], bool] = lambda node: False) -> Callable[[N], None]:
     """A `spin` for run_node that ends on SIGINT or SIGTERM with the context still up.
 
-    The signals only set a flag (they never interrupt a callback or a message being
-    taken), so the node can still publish on its way out; pass it with
+    The signals only set a flag (they never interrupt a callback, a message being taken
+    or rclpy's own bookkeeping, as the KeyboardInterrupt of rclpy's handlers can), so the
+    node can still publish on its way out; pass it with
     ``signal_handlers=SignalHandlerOptions.NO``. The spin also ends once `done(node)`.
     It wakes at least every 50 ms of wall time, whatever clock the node uses.
     """
@@ -73,7 +74,13 @@ def spin_until_signal(done: Callable[[N], bool] = lambda node: False) -> Callabl
         signal.signal(signum, lambda *_: stop.set())
 
     def spin(node: N) -> None:
-        while not stop.is_set() and not done(node):
-            rclpy.spin_once(node, timeout_sec=0.05)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        try:
+            while not stop.is_set() and not done(node):
+                executor.spin_once(timeout_sec=0.05)
+        finally:
+            executor.remove_node(node)
+            executor.shutdown()
 
     return spin
