@@ -29,7 +29,6 @@ from rcl_interfaces.msg import (
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
-from rclpy.signals import SignalHandlerOptions
 from rclpy.time import Time
 from sensor_msgs.msg import Temperature
 
@@ -52,7 +51,7 @@ from friction_msgs.msg import (
     WheelSamples,
 )
 from snowplow_runtime.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
-from snowplow_runtime.node_main import run_node, spin_until_signal
+from snowplow_runtime.node_main import run_node
 from snowplow_runtime.units import fahrenheit_to_celsius
 
 LAW_PARAMETERS = {
@@ -379,11 +378,7 @@ class ControllerNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    # SIGINT and SIGTERM only end the spin: with rclpy's handlers, the KeyboardInterrupt
-    # could land inside rclpy while it creates a timer's task (the control timer fires
-    # 100 times per s of the clock) and print a traceback at exit
-    run_node(ControllerNode, 'controller_node', (ApplicatorControlError,), args,
-             signal_handlers=SignalHandlerOptions.NO, spin=spin_until_signal())
+    run_node(ControllerNode, 'controller_node', (ApplicatorControlError,), args)
 
 
 if __name__ == '__main__':

@@ -16,7 +16,6 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from rclpy.time import Time
 
 from applicator_control.errors import ApplicatorControlError
@@ -25,7 +24,7 @@ from applicator_control.relay_backends import RELAY_BACKENDS, make_relay
 from applicator_control.relay_supervisor import RelayState, RelaySupervisor
 from friction_msgs.msg import ApplicationCommand, ApplicatorState
 from snowplow_runtime.diagnostics import ERROR, OK, DiagnosticsPublisher
-from snowplow_runtime.node_main import run_node, spin_until_signal
+from snowplow_runtime.node_main import run_node
 
 BACKEND_PARAMETERS = {
     'sim': {},
@@ -144,11 +143,10 @@ class RelayNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    # SIGINT and SIGTERM end the spin with the context still up, so the final OFF state
-    # is published before the process exits (rclpy's own handlers would shut it first);
-    # whatever ended the spin, the output ends OFF.
+    # SIGINT and SIGTERM end run_node's spin with the context still up, so the final OFF
+    # state is published before the process exits; whatever ended the spin, the output
+    # ends OFF.
     run_node(RelayNode, 'relay_node', (ApplicatorControlError,), args,
-             signal_handlers=SignalHandlerOptions.NO, spin=spin_until_signal(),
              cleanup=RelayNode.shutdown_output)
 
 

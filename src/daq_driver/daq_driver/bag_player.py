@@ -30,7 +30,6 @@ import sys
 import time
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-import rclpy
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
@@ -45,7 +44,7 @@ from rosgraph_msgs.msg import Clock
 
 from daq_driver.bag_io import BagError, matching_qos, message_class, open_bag
 from daq_driver.subscriber_gate import SubscriberGate
-from snowplow_runtime.node_main import run_node
+from snowplow_runtime.node_main import run_node, spin_until_signal
 
 """s to wait after the subscribers matched before playback starts (as daq_node does)."""
 
@@ -222,7 +221,7 @@ def main(args: list[str] | None = None) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     ).parse_args(remove_ros_args(argv)[1:])
     run_node(BagPlayer, 'bag_player', (BagError,), argv,
-             spin=lambda node: rclpy.spin_until_future_complete(node, node.finished))
+             spin=spin_until_signal(lambda node: node.finished.done()))
 
 
 if __name__ == '__main__':

@@ -37,7 +37,6 @@ from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
-from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 from rclpy.utilities import remove_ros_args
 from rosbags.interfaces import (
@@ -234,7 +233,6 @@ def main(args: list[str] | None = None) -> None:
     # Ctrl-C and SIGTERM only set a flag: the executor is never interrupted in the middle
     # of writing a message; the spin then ends and the bag is closed.
     run_node(BagRecorder, 'bag_recorder', (BagError,), argv,
-             signal_handlers=SignalHandlerOptions.NO,
              spin=spin_until_signal(lambda node: node.done), cleanup=BagRecorder.close)
 
 

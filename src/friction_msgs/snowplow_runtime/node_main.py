@@ -24,21 +24,24 @@ def run_node(
     errors: tuple[type[Exception], ...],
     args: list[str] | None = None,
     *,
-    signal_handlers: SignalHandlerOptions = SignalHandlerOptions.ALL,
-    spin: Callable[[N], object] = rclpy.spin,
+    spin: Callable[[N], object] | None = None,
     cleanup: Callable[[N], None] = lambda node: None,
 ) -> None:
-    """Initialise rclpy, create the node with `make_node` and `spin` it until Ctrl-C or
-    shutdown.
+    """Initialise rclpy, create the node with `make_node` and `spin` it (by default
+    `spin_until_signal()`: until SIGINT or SIGTERM) until it returns.
+
+    rclpy's own signal handlers are not installed: their KeyboardInterrupt can land
+    anywhere, inside rclpy too (a timer's task cut short while being created prints a
+    traceback at exit), and they shut the context down before the node can publish on its
+    way out. A `spin` of one's own must therefore end by itself.
 
     An exception of `errors` (a bad setting, an absent device) is logged as one fatal
     line under `name` and exits with CONFIG_EXIT_CODE, without a traceback; an exception
-    raised once the context is shut down (a callback cut short by Ctrl-C) is the stop,
-    not an error. `cleanup` runs on the node before it is destroyed, however the spin
-    ended. A node that must act on SIGINT/SIGTERM before the context goes down installs
-    its own handlers and passes ``signal_handlers=SignalHandlerOptions.NO``.
+    raised once the context is shut down (a callback cut short) is the stop, not an
+    error. `cleanup` runs on the node before it is destroyed, however the spin ended.
     """
-    rclpy.init(args=args, signal_handler_options=signal_handlers)
+    spin = spin or spin_until_signal()
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
         node = make_node()
@@ -49,8 +52,8 @@ def run_node(
         rclpy.logging.get_logger(name).fatal(str(error))
         raise SystemExit(CONFIG_EXIT_CODE) from None
     except Exception:
-        # rclpy shuts the context down on SIGINT/SIGTERM from its signal thread, so a
-        # callback running at that moment fails on its publisher: that is the stop.
+        # a context shut down under a running callback makes it fail on its publisher:
+        # that is the stop
         if rclpy.ok():
             raise
     finally:
@@ -64,9 +67,8 @@ def spin_until_signal(done: Callable[[N], bool] = lambda node: False) -> Callabl
     """A `spin` for run_node that ends on SIGINT or SIGTERM with the context still up.
 
     The signals only set a flag (they never interrupt a callback, a message being taken
-    or rclpy's own bookkeeping, as the KeyboardInterrupt of rclpy's handlers can), so the
-    node can still publish on its way out; pass it with
-    ``signal_handlers=SignalHandlerOptions.NO``. The spin also ends once `done(node)`.
+    or rclpy's own bookkeeping), so the node can still publish on its way out. The spin
+    also ends once `done(node)`.
     It wakes at least every 50 ms of wall time, whatever clock the node uses.
     """
     stop = threading.Event()

@@ -8,7 +8,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 import pytest
 import rclpy
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 
 from snowplow_runtime.diagnostics import DIAGNOSTICS_TOPIC, OK, WARN, DiagnosticsPublisher
 from snowplow_runtime.node_main import CONFIG_EXIT_CODE, run_node, spin_until_signal
@@ -121,8 +120,7 @@ def test_spin_until_signal_ends_on_sigint_with_the_context_still_up():
             return node
 
         context_up: list[bool] = []
-        run_node(make, 'runtime_test_node', (SettingError,), [],
-                 signal_handlers=SignalHandlerOptions.NO, spin=spin,
+        run_node(make, 'runtime_test_node', (SettingError,), [], spin=spin,
                  cleanup=lambda node: context_up.append(rclpy.ok()))
         assert context_up == [True]
         assert not rclpy.ok()
