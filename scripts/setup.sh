@@ -38,6 +38,25 @@ if [[ "$mode" == wheels ]]; then
 $python is $pyver. Install python3.11 or set SNOWPLOW_PYTHON to one."
 fi
 
+# --- 0. the Debian packages that tests and tools need (scripts/debian-packages.txt) ------
+# Installed once with apt-get; skipped when every one is present (dpkg-query).
+debs="$ws/scripts/debian-packages.txt"
+if [[ -f "$debs" ]]; then
+  mapfile -t wanted < <(sed -e 's/#.*//' -e '/^[[:space:]]*$/d' "$debs")
+  missing=()
+  for deb in "${wanted[@]}"; do
+    dpkg-query -W -f='${Status}' "$deb" 2>/dev/null | grep -q 'install ok installed' \
+      || missing+=("$deb")
+  done
+  if (( ${#missing[@]} )); then
+    command -v apt-get >/dev/null || die "missing Debian packages ${missing[*]} and no apt-get"
+    sudo=(); (( EUID == 0 )) || sudo=(sudo)
+    log "installing Debian packages: ${missing[*]}"
+    "${sudo[@]}" apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq "${missing[@]}" >&2
+  fi
+fi
+
 # --- 1. the virtual environment and the pinned packages --------------------------------
 if [[ ! -x "$venv/bin/python" ]]; then
   log "creating $venv ($mode)"

@@ -10,6 +10,7 @@ find_package(std_msgs REQUIRED)
 set(msg_files
   "msg/WheelSamples.msg"
   "msg/FrictionEstimate.msg"
+  "msg/FrictionDecision.msg"
   "msg/SurfaceChangeEvent.msg"
   "msg/ApplicationCommand.msg"
   "msg/ApplicatorState.msg"

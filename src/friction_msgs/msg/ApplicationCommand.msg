@@ -8,6 +8,9 @@ string MATERIAL_WINTER_SAND="winter_sand"                 # abrasives
 
 std_msgs/Header header                      # stamp: when the command was issued
 bool apply                                  # true = spread material, false = stop
+builtin_interfaces/Time valid_until         # lease of an ON: the relay switches OFF at this
+                                            # time unless a newer command renews it; an ON
+                                            # without a lease (0) is refused
 float64 rate_lb_per_lane_mile               # lb per lane-mile (MnDOT two-lane-mile rate / 2)
 float64 rate_lb_per_two_lane_mile           # lb per two-lane mile, as in the MnDOT table
 string material                             # MATERIAL_*
