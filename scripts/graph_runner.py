@@ -31,12 +31,13 @@ from rclpy.time import Time
 from sensor_msgs.msg import Temperature
 import yaml
 
-from applicator_control.qos import COMMAND_QOS, ESTIMATE_QOS, EVENT_QOS, STATE_QOS
+from applicator_control.qos import COMMAND_QOS, DECISION_QOS, ESTIMATE_QOS, EVENT_QOS, STATE_QOS
 from daq_driver.route_features import surface_mu
 from daq_driver.scenario import load_scenario
 from friction_msgs.msg import (
     ApplicationCommand,
     ApplicatorState,
+    FrictionDecision,
     FrictionEstimate,
     SurfaceChangeEvent,
     WheelSamples,
@@ -57,6 +58,7 @@ ESTIMATE = '/friction/estimate'
 STATE = '/applicator/state'
 COMMAND = '/applicator/command'
 EVENT = '/friction/surface_event'
+DECISION = '/friction/decision'
 PAVEMENT = '/roadwatch/pavement_temperature'
 DIAGNOSTICS = '/diagnostics'
 
@@ -67,6 +69,7 @@ RECORDED = {
     STATE: (ApplicatorState, STATE_QOS),
     COMMAND: (ApplicationCommand, COMMAND_QOS),
     EVENT: (SurfaceChangeEvent, EVENT_QOS),
+    DECISION: (FrictionDecision, DECISION_QOS),
     PAVEMENT: (Temperature, qos_profile_sensor_data),
     DIAGNOSTICS: (DiagnosticArray, 50),
 }
@@ -75,7 +78,8 @@ MATCHED_TOPICS = {
     SAMPLES: (0, 3),                         # steering compensation, controller, recorder
     '/friction_wheel/compensated': (1, 1),
     ESTIMATE: (1, 3),                        # change detector, controller, recorder
-    EVENT: (1, 2),                           # controller, recorder
+    EVENT: (1, 1),                           # recorder
+    DECISION: (1, 2),                        # controller, recorder
     PAVEMENT: (1, 2),                        # controller, recorder
     COMMAND: (1, 2),                         # relay, recorder
     STATE: (1, 1),

@@ -11,13 +11,14 @@ import pytest
 from rclpy.duration import Duration
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import Temperature
+from std_msgs.msg import Header
 
-from applicator_control.qos import COMMAND_QOS, ESTIMATE_QOS, EVENT_QOS, STATE_QOS
+from applicator_control.qos import COMMAND_QOS, DECISION_QOS, ESTIMATE_QOS, STATE_QOS
 from friction_msgs.msg import (
     ApplicationCommand,
     ApplicatorState,
+    FrictionDecision,
     FrictionEstimate,
-    SurfaceChangeEvent,
     WheelSamples,
 )
 
@@ -182,20 +183,20 @@ def test_relay_reports_an_absent_backend_clearly(backend, expected):
 def feed_cold_icy_road(probe: TopicProbe, seconds: float) -> None:
     """Publish what the sensors would say on ice at 10 °F and 30 mph for `seconds`."""
     estimates = probe.publisher('/friction/estimate', FrictionEstimate, ESTIMATE_QOS)
-    events = probe.publisher('/friction/surface_event', SurfaceChangeEvent, EVENT_QOS)
+    decisions = probe.publisher('/friction/decision', FrictionDecision, DECISION_QOS)
     temps = probe.publisher('/roadwatch/pavement_temperature', Temperature,
                             qos_profile_sensor_data)
     samples = probe.publisher('/friction_wheel/samples', WheelSamples,
                               qos_profile_sensor_data)
     assert probe.wait_for(lambda: all(p.get_subscription_count() > 0
-                                      for p in (estimates, events, temps, samples)), 20)
+                                      for p in (estimates, decisions, temps, samples)), 20)
     clock = probe.node.get_clock()
-    event = SurfaceChangeEvent(low_friction=True, mu_before=0.85, mu_after=0.15)
-    event.header.stamp = event.change_stamp = clock.now().to_msg()
-    events.publish(event)
+    crossed = clock.now().to_msg()
     end = time.monotonic() + seconds
     while time.monotonic() < end:
         now = clock.now().to_msg()
+        decisions.publish(FrictionDecision(header=Header(stamp=now), change_stamp=crossed,
+                                           decision=FrictionDecision.DECISION_LOW))
         estimate = FrictionEstimate(mu=[0.15] * 20, valid=[True] * 20, sample_rate=400.0)
         estimate.header.stamp = now
         estimates.publish(estimate)

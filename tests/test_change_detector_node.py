@@ -1,4 +1,4 @@
-"""change_detector_node schedules its entering threshold on the estimate's speed.
+"""change_detector_node: its threshold follows the speed; its decision is live state.
 
 Estimates of a dry -> ice step are published to a running change_detector_node, once
 with the speed of every sample and once without it (an estimate from before the speed
@@ -10,10 +10,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 
-from friction_msgs.msg import FrictionEstimate, SurfaceChangeEvent
+from applicator_control.qos import DECISION_QOS
+from friction_msgs.msg import FrictionDecision, FrictionEstimate, SurfaceChangeEvent
 from friction_sensing.change_detector_node import ChangeDetectorNode
 from friction_sensing.config_loader import load_pipeline_config
 from friction_sensing.node_support import default_parameters_file
@@ -80,6 +84,56 @@ def test_the_event_threshold_follows_the_speed(with_speed):
 def test_a_change_before_the_clock_zero_is_stamped_zero():
     # sim time starts at 0: a change found in the first batch, moved back by the filter
     # delay, would lie before it (a negative time, which rclpy refuses)
-    msg = FrictionEstimate(first_sequence=10, sample_rate=RATE_HZ)
-    assert Time.from_msg(ChangeDetectorNode.stamp(0, 0, msg)).nanoseconds == 0
-    assert Time.from_msg(ChangeDetectorNode.stamp(0, 30, msg)).nanoseconds == 50_000_000
+    assert Time.from_msg(ChangeDetectorNode.stamp(0, 10, RATE_HZ, 0)).nanoseconds == 0
+    assert Time.from_msg(ChangeDetectorNode.stamp(0, 10, RATE_HZ, 30)).nanoseconds \
+        == 50_000_000
+
+
+def test_the_decision_is_live_state_that_a_restart_or_a_parameter_change_resets():
+    """friction/decision: unknown at start-up, low once the ice has settled, published at
+    a fixed rate; a restarted input stream (its sequence going back, as from a restarted
+    daq_node) and a parameter change make it unknown at once."""
+    proc = start('friction_sensing', 'change_detector_node')
+    topic = '/friction/decision'
+    try:
+        with TopicProbe('decision_probe') as probe:
+            probe.record(topic, FrictionDecision, DECISION_QOS)
+            pub = probe.publisher('/friction/estimate', FrictionEstimate,
+                                  QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
+            assert probe.wait_for(lambda: pub.get_subscription_count() >= 1, 30)
+            assert probe.wait_for(lambda: probe.messages(topic), 10)
+            first = probe.messages(topic)[0]
+            assert first.decision == FrictionDecision.DECISION_UNKNOWN
+            assert first.reason == 'no estimate yet'
+            stream = estimates(with_speed=True)
+            for msg in stream:
+                pub.publish(msg)
+                probe.wait_for(lambda: False, 0.002)
+            assert probe.wait_for(lambda: probe.messages(topic)[-1].decision
+                                  == FrictionDecision.DECISION_LOW, 10)
+            low = [t for t, m in probe.timed_messages(topic)
+                   if m.decision == FrictionDecision.DECISION_LOW]
+            probe.wait_for(lambda: False, 1.0)
+            repeats = [t for t, m in probe.timed_messages(topic) if t > low[0]]
+            assert 5 <= len(repeats) <= 20, 'the decision must repeat at about 10 Hz'
+            pub.publish(stream[0])  # the stream starts again: sequence 0
+            assert probe.wait_for(lambda: probe.messages(topic)[-1].decision
+                                  == FrictionDecision.DECISION_UNKNOWN, 5)
+            assert 'input stream restarted' in probe.messages(topic)[-1].reason
+            for msg in stream[1:]:
+                pub.publish(msg)
+                probe.wait_for(lambda: False, 0.002)
+            assert probe.wait_for(lambda: probe.messages(topic)[-1].decision
+                                  == FrictionDecision.DECISION_LOW, 10)
+            value = Parameter('x', value=0.55).to_parameter_msg().value
+            result = probe.call(SetParameters, '/change_detector_node/set_parameters',
+                                SetParameters.Request(parameters=[
+                                    ParameterMsg(name='mu_threshold', value=value)])).results[0]
+            assert result.successful, result.reason
+            assert probe.wait_for(lambda: probe.messages(topic)[-1].decision
+                                  == FrictionDecision.DECISION_UNKNOWN, 5)
+            assert probe.messages(topic)[-1].reason == 'parameters changed'
+    finally:
+        code, out = interrupt(proc)
+    assert code == 0, out
+    assert 'Traceback' not in out

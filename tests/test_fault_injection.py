@@ -34,6 +34,7 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from graph_runner import (
     COMMAND,
+    DECISION,
     DIAGNOSTICS,
     ESTIMATE,
     PAVEMENT,
@@ -49,14 +50,15 @@ from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Temperature
+from std_msgs.msg import Header
 
-from applicator_control.qos import COMMAND_QOS, ESTIMATE_QOS, EVENT_QOS, STATE_QOS
+from applicator_control.qos import COMMAND_QOS, DECISION_QOS, ESTIMATE_QOS, STATE_QOS
 from daq_driver.scenario_export import main as export_scenario
 from friction_msgs.msg import (
     ApplicationCommand,
     ApplicatorState,
+    FrictionDecision,
     FrictionEstimate,
-    SurfaceChangeEvent,
     WheelSamples,
 )
 from snowplow_runtime.units import fahrenheit_to_celsius
@@ -266,12 +268,11 @@ class ColdIcyRoad:
             'temperature': probe.publisher(PAVEMENT, Temperature, qos_profile_sensor_data),
             'samples': probe.publisher(SAMPLES, WheelSamples, qos_profile_sensor_data),
         }
-        events = probe.publisher('/friction/surface_event', SurfaceChangeEvent, EVENT_QOS)
+        self._decisions = probe.publisher(DECISION, FrictionDecision, DECISION_QOS)
         assert probe.wait_for(lambda: all(p.get_subscription_count() > 0
-                                          for p in (*self._pubs.values(), events)), 20)
-        event = SurfaceChangeEvent(low_friction=True, mu_before=0.85, mu_after=0.15)
-        event.header.stamp = event.change_stamp = stamp(clock.now())
-        events.publish(event)
+                                          for p in (*self._pubs.values(), self._decisions)),
+                              20)
+        self._crossed = clock.now()
         self._running = True
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
@@ -279,6 +280,9 @@ class ColdIcyRoad:
     def _run(self) -> None:
         while self._running:
             now = stamp(self._clock.now())
+            self._decisions.publish(FrictionDecision(
+                header=Header(stamp=now), change_stamp=stamp(self._crossed),
+                decision=FrictionDecision.DECISION_LOW))
             estimate = FrictionEstimate(mu=[0.15] * 20, valid=[True] * 20, sample_rate=400.0)
             temperature = Temperature(temperature=fahrenheit_to_celsius(PAVEMENT_F))
             samples = WheelSamples(sample_rate=400.0, speed=[13.4] * 20)

@@ -21,6 +21,11 @@ START_UP_CASES = [
     ('daq_driver', 'daq_node', 'source:=floppy', "unknown source 'floppy'"),
     ('applicator_control', 'relay_node', 'backend:=solenoid', "unknown relay backend"),
     ('applicator_control', 'controller_node', 'material:=gravel', 'gravel'),
+    ('applicator_control', 'controller_node', 'heartbeat_period_s:=1.0', 'heartbeat_period_s'),
+    ('applicator_control', 'controller_node', 'estimate_timeout_s:=5.0', 'estimate_timeout_s'),
+    ('applicator_control', 'controller_node', 'max_temperature_age_s:=600.0',
+     'max_temperature_age_s'),
+    ('friction_sensing', 'change_detector_node', 'decision_period_s:=2.0', 'decision_period_s'),
     ('roadwatch_driver', 'roadwatch_node', 'stale_timeout_s:=-1.0', 'timeout_s'),
 ]
 
@@ -39,6 +44,8 @@ RUNTIME_CASES = [
     ('friction_sensing', 'filter_node', Parameter('biased_qmf.window_s', value=-1.0)),
     ('friction_sensing', 'change_detector_node', Parameter('mu_threshold', value=1.2)),
     ('applicator_control', 'controller_node', Parameter('mu_on_below', value=0.9)),
+    ('applicator_control', 'controller_node', Parameter('max_temperature_age_s', value=600.0)),
+    ('applicator_control', 'controller_node', Parameter('stall_s', value=1.0)),
     ('daq_driver', 'daq_node', Parameter('calibration.lateral_force.gain', value=0.0)),
 ]
 

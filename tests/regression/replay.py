@@ -65,6 +65,7 @@ SAMPLES = '/friction_wheel/samples'
 COMPENSATED = '/friction_wheel/compensated'
 ESTIMATE = '/friction/estimate'
 EVENT = '/friction/surface_event'
+DECISION = '/friction/decision'
 COMMAND = '/applicator/command'
 STATE = '/applicator/state'
 DIAGNOSTICS = '/diagnostics'
@@ -102,7 +103,8 @@ MATCHED: dict[str, tuple[int, int]] = {
     SAMPLES: (0, 2),            # steering compensation, controller
     COMPENSATED: (1, 1),
     ESTIMATE: (1, 2),           # change detector, controller
-    EVENT: (1, 1),              # controller
+    EVENT: (1, 0),
+    DECISION: (1, 1),           # controller
     PAVEMENT: (0, 1),           # controller
     COMMAND: (1, 1),            # relay
     STATE: (1, 0),

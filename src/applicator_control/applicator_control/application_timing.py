@@ -239,6 +239,12 @@ class ApplicationScheduler:
         self._last_crossed = crossed
         return edge
 
+    def cancel_pending(self) -> None:
+        """Drop the edges not yet released and close any open spot (the applicator was
+        stopped at once); the odometer is kept."""
+        self._pending.clear()
+        self._spot_open = False
+
     def poll(self, t: float) -> list[CommandEdge]:
         """Commands to send at time ``t``, in road order (send them in this order)."""
         response = self._config.response_s

@@ -91,6 +91,7 @@ class ControlInputs:
 
     ``temp_age_s`` is the age of ``pavement_temp_c`` at time ``t`` (NaN counts as stale).
     ``low_friction`` is the change detector's decision; None means "use ``mu``".
+    ``invalid_detail`` says why the friction input is invalid when ``mu_valid`` is False.
     """
 
     t: float
@@ -99,6 +100,7 @@ class ControlInputs:
     pavement_temp_c: float | None
     temp_age_s: float
     low_friction: bool | None = None
+    invalid_detail: str = 'friction estimate invalid'
 
 
 @dataclass(frozen=True)
@@ -200,7 +202,7 @@ class SpotTreatmentControlLaw:
     def _update_slippery(self, inputs: ControlInputs) -> tuple[Reason, str] | None:
         if not inputs.mu_valid or (inputs.low_friction is None and math.isnan(inputs.mu)):
             self._slippery = False
-            return Reason.FRICTION_INVALID, 'friction estimate invalid'
+            return Reason.FRICTION_INVALID, inputs.invalid_detail
         if inputs.low_friction is not None:
             self._slippery = inputs.low_friction
         else:

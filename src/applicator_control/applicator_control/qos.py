@@ -15,3 +15,7 @@ EVENT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
 
 ESTIMATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 """friction/estimate as the filter node offers it."""
+
+DECISION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""friction/decision as the change detector offers it: the newest decision, latched."""

@@ -43,7 +43,8 @@ class FilterNode(PipelineStageNode):
 
     def _on_samples(self, msg: WheelSamples) -> None:
         flags = np.asarray(msg.flags, np.uint8)
-        self.track(msg.first_sequence, len(msg.lateral_force), unusable_count(flags))
+        self.track(msg.first_sequence, len(msg.lateral_force), unusable_count(flags),
+                   msg.header.stamp)
         estimate = self.timed(lambda: self.stage.process(
             np.asarray(msg.lateral_force), np.asarray(msg.vertical_acceleration),
             np.asarray(msg.speed), flags))

@@ -31,7 +31,8 @@ class SteeringCompensationNode(PipelineStageNode):
 
     def _on_samples(self, msg: WheelSamples) -> None:
         flags_in = np.asarray(msg.flags, np.uint8)
-        self.track(msg.first_sequence, len(msg.lateral_force), unusable_count(flags_in))
+        self.track(msg.first_sequence, len(msg.lateral_force), unusable_count(flags_in),
+                   msg.header.stamp)
         force, flags = self.timed(lambda: self.stage.process(
             np.asarray(msg.lateral_force), np.asarray(msg.lateral_acceleration),
             np.asarray(msg.vertical_acceleration), np.asarray(msg.speed), flags_in))
