@@ -283,6 +283,10 @@ class SimulatedDrive:
         """The middleware's message info of everything recorded on `topic` so far."""
         return self._probe.message_infos(topic)
 
+    def call(self, service_type: type, service: str, request: Any) -> Any:
+        """Call a service of the graph from the recorder; returns the response."""
+        return self._probe.call(service_type, service, request)
+
     def wait(self, ready: Callable[[], bool], timeout_s: float) -> bool:
         """Poll `ready` until it holds (True), or `timeout_s` passed or a stop was requested
         (False); raises NodeExitError as soon as a node exits."""

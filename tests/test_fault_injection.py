@@ -46,11 +46,14 @@ from graph_runner import (
     write_scenario,
 )
 import pytest
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Temperature
 from std_msgs.msg import Header
+import yaml
 
 from applicator_control.qos import COMMAND_QOS, DECISION_QOS, ESTIMATE_QOS, STATE_QOS
 from daq_driver.scenario_export import main as export_scenario
@@ -69,6 +72,9 @@ from topic_probe import TopicProbe
 
 WATCHDOG_S = 1.0
 """relay_node's watchdog (its default)."""
+LEASE_S = 0.5
+"""controller_node's estimate_timeout_s and decision_timeout_s (their defaults): an ON's
+lease ends that long after the newest estimate or decision it rests on."""
 SLACK_S = 0.4
 """One relay state period (0.1 s) and the transport of a command, with margin."""
 HEARTBEAT_S = 0.2
@@ -81,9 +87,9 @@ TEMPERATURE_AGE_S = 2.0
 """The controller's max_temperature_age_s here (default 5 s), to keep the cases short."""
 PAVEMENT_F = 10.0
 SPEED_MPH = 30.0
-ROAD = tuple(Stretch(surface, length) for _ in range(16)
+ROAD = tuple(Stretch(surface, length) for _ in range(40)
              for surface, length in (('dry_asphalt', 110.0), ('ice', 90.0)))
-"""Dry and ice every 15 s at 30 mph, 4 min of driving: longer than the whole module."""
+"""Dry and ice every 15 s at 30 mph, 10 min of driving: longer than the whole module."""
 FAST_REPORTS = ['diagnostics_period_s:=0.5']
 PARAMETERS = {
     'steering_compensation_node': FAST_REPORTS,
@@ -331,9 +337,8 @@ def assert_stops_cleanly(procs: dict[str, NodeProcess]) -> None:
 
 
 def test_a_clock_jump_stops_the_applicator_and_control_resumes(on_sim_time):
-    """/clock jumps 30 s forward, then 60 s back, then stops. Forward: the controller warns
-    and goes on. Back: it stops the applicator at once, warns, and applies again on the
-    new time line. Stopped: no heartbeat, so the relay's wall-time watchdog turns it OFF;
+    """/clock jumps 30 s forward, then 60 s back, then stops. Either way the controller
+    stops the applicator at once, warns, and applies again on the new time line. Stopped: no heartbeat, so the relay's wall-time watchdog turns it OFF;
     both nodes still stop on SIGINT (the relay's timer must not wait for the clock)."""
     probe, procs = on_sim_time
     arrays = lambda: probe.messages(DIAGNOSTICS)  # noqa: E731
@@ -385,6 +390,39 @@ def test_the_controller_and_relay_stop_cleanly_while_the_clock_runs_fast(on_sim_
         clock.stop()
 
 
+def test_a_truck_stopping_on_ice_stops_the_spreader_at_once(tmp_path):
+    """The truck brakes to a standstill in the middle of an ice patch and stands there for
+    15 s: below validity.min_speed_mps (2 m/s) the estimate is invalid, a fault, so the
+    spreader goes OFF at once instead of waiting for the spreader to reach a road
+    position it never reaches. Its own short drive, beside the shared graph's."""
+    lead_in_s, speed_mph = 4.0, 30.0
+    scenario = {
+        'name': 'stop_on_ice', 'seed': 8, 'speed_unit': 'mph',
+        'speed': {'points': [[0.0, speed_mph], [14.0, speed_mph], [17.0, 0.0], [32.0, 0.0]]},
+        'duration_s': 32.0, 'roughness': 'average',
+        'surfaces': [{'surface': 'dry_asphalt', 'length_m': 60.0 + lead_in_s * 13.4},
+                     {'surface': 'ice', 'length_m': 560.0, 'transition_m': 2.0}],
+    }
+    path = tmp_path / 'stop_on_ice.yaml'
+    path.write_text(yaml.safe_dump(scenario, sort_keys=False), encoding='utf-8')
+    with SimulatedDrive(path, PAVEMENT_F, tmp_path) as drive:
+        assert drive.start_daq()
+        assert wait_until(lambda: any(s.applicator_on for s in drive.messages(STATE)), 30), \
+            'never applied on the ice'
+        assert wait_until(drive.daq_ended, 40)
+        samples = drive.messages(SAMPLES)
+    slow = [stamp_seconds(b.header.stamp) + i / b.sample_rate for b in samples
+            for i, v in enumerate(b.speed) if v < 2.0]
+    assert slow, 'the truck never stopped'
+    stopped = slow[0]
+    MATRIX.append(MatrixRow('truck stopping on ice (from below 2 m/s)',
+                            on_after(drive, stopped), 0.0))
+    assert MATRIX[-1].beyond_law_s <= SLACK_S, MATRIX[-1]
+    late_on = [stamp_seconds(s.header.stamp) - stopped for s in drive.messages(STATE)
+               if s.applicator_on and stamp_seconds(s.header.stamp) > stopped + SLACK_S]
+    assert not late_on, f'spreading while standing: {late_on[:3]}'
+
+
 # --- the shared graph -----------------------------------------------------------------
 @pytest.fixture(scope='module')
 def graph(tmp_path_factory: pytest.TempPathFactory) -> Iterator[SimulatedDrive]:
@@ -434,14 +472,86 @@ class NodeFault:
 
 
 NODE_FAULTS = {
-    'controller_node': NodeFault('relay_node:', 'watchdog: no command', 2.0),
+    'controller_node': NodeFault('relay_node:', 'no command', 2.0),
     'relay_node': NodeFault(RELAY_FEEDBACK, 'no state from the relay', 2.0),
     'filter_node': NodeFault('change_detector_node:', 'no input for', 2.0),
+    'change_detector_node': NodeFault(LAW, 'friction decision', 2.0),
     'daq_node': NodeFault('steering_compensation_node:', 'no input for', 2.0),
     'steering_compensation_node': NodeFault('filter_node:', 'no input for', 2.0),
     'roadwatch_node': NodeFault(LAW, 'pavement temperature', TEMPERATURE_AGE_S + 1.5),
 }
 """A stopped daq_node is the DAQ stream pausing for 2 s."""
+
+INPUT_AGE_S = {
+    'controller_node': LEASE_S, 'relay_node': 0.0, 'filter_node': LEASE_S,
+    'change_detector_node': LEASE_S, 'daq_node': LEASE_S,
+    'steering_compensation_node': LEASE_S, 'roadwatch_node': TEMPERATURE_AGE_S,
+}
+"""How long the law itself may keep spreading after the node stops: the age up to which
+the input it provides still counts (a stopped controller: the lease it last gave)."""
+
+
+@dataclass
+class MatrixRow:
+    """One case of the fault matrix: how long the relay stayed ON after the fault."""
+
+    case: str
+    on_after_s: float
+    """s from the fault to the relay's OFF, by the relay's stamps (0: it was OFF)."""
+    allowed_s: float
+    """s the law itself allows (INPUT_AGE_S)."""
+
+    @property
+    def beyond_law_s(self) -> float:
+        return max(0.0, self.on_after_s - self.allowed_s)
+
+
+MATRIX: list[MatrixRow] = []
+"""Filled by the cases, printed at the end of the module (`fault_matrix`)."""
+
+
+@pytest.fixture(scope='module', autouse=True)
+def fault_matrix(request: pytest.FixtureRequest) -> Iterator[None]:
+    """Prints the worst time ON beyond the law of every case once the module is done."""
+    yield
+    reporter = request.config.pluginmanager.get_plugin('terminalreporter')
+    lines = ['', 'fault matrix: relay ON after the fault, by its stamps',
+             f'{"case":<46} {"ON after [s]":>12} {"law [s]":>8} {"beyond [s]":>10}']
+    lines += [f'{r.case:<46} {r.on_after_s:12.3f} {r.allowed_s:8.3f} {r.beyond_law_s:10.3f}'
+              for r in MATRIX]
+    if MATRIX:
+        worst = max(MATRIX, key=lambda r: r.beyond_law_s)
+        lines.append(f'worst beyond the law: {worst.beyond_law_s:.3f} s ({worst.case}); '
+                     f'bound: the watchdog, {WATCHDOG_S} s')
+    for line in lines:
+        if reporter is not None:
+            reporter.write_line(line)
+
+
+def wait_until_spreading(drive: SimulatedDrive) -> None:
+    """Wait for the relay to be ON over an ice stretch (at most one dry/ice cycle)."""
+    assert wait_until(lambda: drive.messages(STATE)[-1].applicator_on, 40), \
+        'the relay never switched on over the ice'
+
+
+def on_after(drive: SimulatedDrive, fault_s: float) -> float:
+    """s the relay stayed ON after `fault_s` (time.time()), by the stamps of its states:
+    to the first OFF state after it; 0 if it was OFF then."""
+    states = [(stamp_seconds(s.header.stamp), s) for s in drive.messages(STATE)]
+    before = [s for t, s in states if t <= fault_s]
+    if before and not before[-1].applicator_on:
+        return 0.0
+    off = [t for t, s in states if t > fault_s and not s.applicator_on]
+    assert off, 'the relay never switched OFF after the fault'
+    return off[0] - fault_s
+
+
+def record_row(drive: SimulatedDrive, case: str, fault_s: float, allowed_s: float) -> None:
+    """Measure one case into MATRIX and bound it: never ON beyond the law for longer than
+    one relay state period and the transport (SLACK_S)."""
+    row = MatrixRow(case, on_after(drive, fault_s), allowed_s)
+    MATRIX.append(row)
+    assert row.beyond_law_s <= SLACK_S, row
 
 
 def inject_and_recover(drive: SimulatedDrive, fault: Callable[[], None],
@@ -470,22 +580,66 @@ def test_the_graph_applies_on_ice_and_every_node_reports_ok(graph):
 
 @pytest.mark.parametrize('name', list(NODE_FAULTS))
 def test_a_killed_node_is_reported_and_the_graph_recovers_once_it_is_restarted(graph, name):
-    """SIGKILL: no cleanup at all. A dead controller must not leave the relay ON (watchdog),
-    downstream nodes report the silence, and a restarted node rejoins the graph."""
+    """SIGKILL while spreading: no cleanup at all. The relay goes OFF once the killed
+    node's input has aged out (a dead controller: its lease; a dead relay process leaves
+    its output to the external watchdog, test_relay_process_faults), downstream nodes
+    report the silence, and a restarted node rejoins the graph without acting on what
+    its predecessor decided (a restarted daq_node starts a new stream: the decision is
+    unknown until it has settled)."""
     node = NODE_FAULTS[name]
+    wait_until_spreading(graph)
+    fault_s = time.time()
+
+    def restart() -> None:
+        restarted = time.time()
+        graph.restart(name)
+        if name == 'daq_node':  # a new stream on dry road: nothing may be spread on it
+            settled = wait_until(lambda: any(
+                stamp_seconds(d.header.stamp) > restarted
+                and d.decision != FrictionDecision.DECISION_UNKNOWN
+                for d in graph.messages(DECISION)), 20)
+            assert settled, 'the detector never decided on the new stream'
+            spread = [stamp_seconds(s.header.stamp) - restarted
+                      for s in graph.messages(STATE) if s.applicator_on
+                      and restarted < stamp_seconds(s.header.stamp) < time.time()]
+            assert not spread, f'spread on the new stream before it was decided: {spread[:3]}'
+
     inject_and_recover(graph, lambda: graph.process(name).send_signal(signal.SIGKILL),
-                       lambda: graph.restart(name), node.hold_s, node.reported_by, node.words)
+                       restart, node.hold_s, node.reported_by, node.words)
+    if name != 'relay_node':  # its states stop with it
+        record_row(graph, f'SIGKILL {name}', fault_s, INPUT_AGE_S[name])
 
 
 @pytest.mark.parametrize('name', list(NODE_FAULTS))
 def test_a_stopped_node_is_reported_and_the_graph_recovers_once_it_continues(graph, name):
-    """SIGSTOP then SIGCONT: a node frozen mid-callback (held sockets, queued messages) must
-    resume on its own; a stopped daq_node is a 2 s pause of the sample stream."""
+    """SIGSTOP then SIGCONT while spreading: a node frozen mid-callback (held sockets,
+    queued messages) must resume on its own; a stopped daq_node is a 2 s pause of the
+    sample stream. A resumed controller never re-sends its old ON."""
     node = NODE_FAULTS[name]
     proc = graph.process(name)
+    wait_until_spreading(graph)
+    fault_s = time.time()
     inject_and_recover(graph, lambda: proc.send_signal(signal.SIGSTOP),
                        lambda: proc.send_signal(signal.SIGCONT), node.hold_s, node.reported_by,
                        node.words)
+    if name != 'relay_node':
+        record_row(graph, f'SIGSTOP {name}', fault_s, INPUT_AGE_S[name])
+
+
+def test_a_detector_parameter_change_during_a_spot_stops_until_it_has_decided_again(graph):
+    """A valid re-tuning of the change detector while spreading: its decision is unknown
+    until it has settled on the stream again, so the spreader goes OFF at once."""
+    wait_until_spreading(graph)
+    fault_s = time.time()
+    value = Parameter('mu_threshold', value=0.58).to_parameter_msg()
+    result = graph.call(SetParameters, '/change_detector_node/set_parameters',
+                        SetParameters.Request(parameters=[value])).results[0]
+    assert result.successful, result.reason
+    assert wait_until(lambda: any(
+        stamp_seconds(d.header.stamp) >= fault_s - 0.1 and d.reason == 'parameters changed'
+        for d in graph.messages(DECISION)), 5), 'the decision did not restart'
+    record_row(graph, 'change_detector_node parameter change', fault_s, 0.0)
+    assert_recovered(graph, len(graph.messages(DIAGNOSTICS)), time.time())
 
 
 def test_a_vanished_roadwatch_port_is_reported_and_the_driver_reconnects(graph):

@@ -54,7 +54,7 @@ from snowplow_runtime.node_main import run_node, spin_until_signal
 
 GRAPH_TOPICS = (
     '/friction_wheel/samples', '/friction_wheel/compensated', '/friction/estimate',
-    '/friction/surface_event', '/roadwatch/air_temperature',
+    '/friction/surface_event', '/friction/decision', '/roadwatch/air_temperature',
     '/roadwatch/pavement_temperature', '/applicator/command', '/applicator/state',
     '/diagnostics', '/clock', '/piezo/voltage', '/piezo/slip_angle',
 )
