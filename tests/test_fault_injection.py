@@ -338,8 +338,9 @@ def assert_stops_cleanly(procs: dict[str, NodeProcess]) -> None:
 
 def test_a_clock_jump_stops_the_applicator_and_control_resumes(on_sim_time):
     """/clock jumps 30 s forward, then 60 s back, then stops. Either way the controller
-    stops the applicator at once, warns, and applies again on the new time line. Stopped: no heartbeat, so the relay's wall-time watchdog turns it OFF;
-    both nodes still stop on SIGINT (the relay's timer must not wait for the clock)."""
+    stops the applicator at once, warns, and applies again on the new time line. Stopped:
+    no heartbeat, so the relay turns it OFF (lease and wall-time watchdog); both nodes
+    still stop on SIGINT (the relay's timer must not wait for the clock)."""
     probe, procs = on_sim_time
     arrays = lambda: probe.messages(DIAGNOSTICS)  # noqa: E731
     clock = SimTime(probe)
