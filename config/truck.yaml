@@ -55,8 +55,11 @@ relay_node:
   ros__parameters:
     backend: comedi
     active_low: true              # report §3.1
-    watchdog_s: 1.0
+    watchdog_s: 1.0               # (0, 2] s
+    state_period_s: 0.1           # <= watchdog_s / 4 and <= hardware_timeout_s / 2
+    hardware_timeout_s: 0.25      # [0.05, 1] s: the monostable's RC (applicator README)
     comedi:
       device_path: /dev/comedi0
       subdevice: 2                # digital I/O subdevice of the Sensoray 626: check it
-      channel: 0
+      channel: 0                  # the active-low SSR input
+      heartbeat_channel: 1        # to the retriggerable monostable holding the SSR enable

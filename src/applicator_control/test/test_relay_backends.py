@@ -7,13 +7,19 @@ import types
 
 import pytest
 
-from applicator_control.errors import RelayError, RelayUnavailable, UnknownNameError
+from applicator_control.errors import (
+    ConfigurationError,
+    RelayError,
+    RelayUnavailable,
+    UnknownNameError,
+)
 from applicator_control.relay_backends import (
     ComediRelay,
     GpiodRelay,
     SimRelay,
     make_relay,
 )
+from applicator_control.watchdog_hardware import PinSample, parse_pin_log
 
 
 class Clock:
@@ -28,14 +34,65 @@ def test_sim_relay_is_active_low_by_default():
     clock = Clock()
     relay = SimRelay(clock=clock)
     relay.open()
-    assert relay.level is True and relay.get() is False  # OFF = pin high
+    assert relay.read() is True  # OFF = pin high
     clock.now = 1.0
     relay.set(True)
-    assert relay.level is False and relay.get() is True  # ON = pin pulled low
+    assert relay.read() is False  # ON = pin pulled low
     clock.now = 2.0
     relay.close()
-    assert relay.level is None and not relay.is_open
+    assert not relay.is_open
     assert list(relay.timeline) == [(0.0, True), (1.0, False), (2.0, True)]
+
+
+def test_sim_relay_appends_every_pin_write_to_its_pin_log(tmp_path):
+    clock = Clock()
+    log = tmp_path / 'pins.csv'
+    log.write_text('1.000000,1,0\n')  # an earlier run's lines are kept
+    relay = SimRelay(clock=clock, pin_log=str(log))
+    relay.open()
+    clock.now = 0.1
+    relay.toggle_heartbeat()
+    clock.now = 0.2
+    relay.set(True)
+    relay.toggle_heartbeat()
+    clock.now = 0.3
+    relay.close()
+    assert parse_pin_log(log.read_text()) == [
+        PinSample(1.0, True, False),
+        PinSample(0.0, True, False),   # open: OFF (high), heartbeat low
+        PinSample(0.1, True, True),
+        PinSample(0.2, False, True),   # ON
+        PinSample(0.2, False, False),
+        PinSample(0.3, True, False),   # OFF before close
+    ]
+
+
+def test_sim_relay_pin_log_that_cannot_be_opened_is_unavailable(tmp_path):
+    relay = SimRelay(pin_log=str(tmp_path / 'missing' / 'pins.csv'))
+    with pytest.raises(RelayUnavailable, match='sim pin log'):
+        relay.open()
+
+
+def test_sim_relay_injected_failures():
+    relay = SimRelay(clock=Clock())
+    relay.open()
+    relay.fail_writes = True
+    with pytest.raises(RelayError, match='injected sim write failure'):
+        relay.set(True)
+    with pytest.raises(RelayError, match='injected sim write failure'):
+        relay.toggle_heartbeat()
+    assert relay.read() is True  # the pin kept its level
+    relay.fail_reads = True
+    with pytest.raises(RelayError, match='injected sim read failure'):
+        relay.read()
+
+
+def test_a_relay_without_heartbeat_refuses_to_toggle_it():
+    relay = SimRelay(clock=Clock(), heartbeat=False)
+    relay.open()
+    assert not relay.has_heartbeat
+    with pytest.raises(RelayError, match='no heartbeat output'):
+        relay.toggle_heartbeat()
 
 
 def test_sim_relay_active_high():
@@ -51,7 +108,9 @@ def test_closed_relay_refuses_commands_and_open_close_are_idempotent():
     with pytest.raises(RelayError):
         relay.set(True)
     with pytest.raises(RelayError):
-        relay.get()
+        relay.read()
+    with pytest.raises(RelayError):
+        relay.toggle_heartbeat()
     relay.open()
     relay.open()
     relay.close()
@@ -111,11 +170,16 @@ class FakeGpiod:
         if self.missing_chip:
             raise FileNotFoundError(2, 'No such file or directory', path)
         self.calls.append(('request', path, consumer, config))
+        self.values = {offset: settings.output_value for offset, settings in config.items()}
         fake = self
 
         class Request:
             def set_value(self, offset, value):
                 fake.calls.append(('set', offset, value))
+                fake.values[offset] = value
+
+            def get_value(self, offset):
+                return fake.values[offset]
 
             def release(self):
                 fake.calls.append(('release',))
@@ -133,7 +197,9 @@ def test_gpiod_requests_output_initialised_off_and_maps_levels(monkeypatch):
     install(monkeypatch, fake)
     relay = GpiodRelay('/dev/gpiochip1', line_offset=17, consumer='plow')
     relay.open()
+    assert relay.read() is True
     relay.set(True)
+    assert relay.read() is False
     relay.set(False)
     relay.close()
     active, inactive = fake.line.Value.ACTIVE, fake.line.Value.INACTIVE
@@ -141,12 +207,34 @@ def test_gpiod_requests_output_initialised_off_and_maps_levels(monkeypatch):
     assert (path, consumer, list(config)) == ('/dev/gpiochip1', 'plow', [17])
     assert config[17].direction is fake.line.Direction.OUTPUT
     assert config[17].output_value is active  # OFF = high with the active-low wiring
+    assert not relay.has_heartbeat
     assert fake.calls[1:] == [
         ('set', 17, inactive),
         ('set', 17, active),
         ('set', 17, active),
         ('release',),
     ]
+
+
+def test_gpiod_drives_the_heartbeat_on_a_second_line(monkeypatch):
+    fake = FakeGpiod()
+    install(monkeypatch, fake)
+    relay = GpiodRelay('/dev/gpiochip0', line_offset=4, heartbeat_line_offset=5)
+    relay.open()
+    relay.toggle_heartbeat()
+    relay.toggle_heartbeat()
+    relay.close()
+    active, inactive = fake.line.Value.ACTIVE, fake.line.Value.INACTIVE
+    config = fake.calls[0][3]
+    assert list(config) == [4, 5] and config[5].output_value is inactive
+    assert config[5].direction is fake.line.Direction.OUTPUT
+    assert fake.calls[1:] == [('set', 5, active), ('set', 5, inactive), ('set', 4, active),
+                              ('release',)]
+
+
+def test_gpiod_heartbeat_on_the_relay_line_is_refused():
+    with pytest.raises(ConfigurationError, match='its own GPIO line'):
+        GpiodRelay(line_offset=3, heartbeat_line_offset=3)
 
 
 def test_gpiod_missing_chip_is_unavailable(monkeypatch):
@@ -162,8 +250,9 @@ class ComediUnavailable(Exception):  # noqa: N818 - mirrors daq_driver.comedi_bi
     pass
 
 
-def fake_comedi(monkeypatch, fail_open=False, fail_config=False):
+def fake_comedi(monkeypatch, fail_open=False, fail_config=False, fail_read=False):
     calls = []
+    levels = {}
 
     class ComediDevice:
         def __init__(self, path):
@@ -178,6 +267,12 @@ def fake_comedi(monkeypatch, fail_open=False, fail_config=False):
 
         def dio_write(self, subdevice, channel, bit):
             calls.append(('write', subdevice, channel, bit))
+            levels[channel] = bit
+
+        def dio_read(self, subdevice, channel):
+            if fail_read:
+                raise OSError('comedi_dio_read: Input/output error')
+            return levels[channel]
 
         def close(self):
             calls.append(('close',))
@@ -211,6 +306,7 @@ def test_comedi_configures_output_and_writes_active_low_bits(monkeypatch):
     relay = ComediRelay('/dev/comedi1', subdevice=2, channel=5)
     relay.open()
     relay.set(True)
+    assert relay.read() is False
     relay.close()
     assert calls == [
         ('open', '/dev/comedi1'),
@@ -227,3 +323,34 @@ def test_comedi_config_failure_closes_the_device(monkeypatch):
     with pytest.raises(RelayUnavailable, match='DIO 2/0'):
         ComediRelay().open()
     assert calls == [('open', '/dev/comedi0'), ('close',)]
+
+
+def test_comedi_drives_the_heartbeat_on_a_second_channel(monkeypatch):
+    calls = fake_comedi(monkeypatch)
+    relay = ComediRelay('/dev/comedi0', subdevice=2, channel=0, heartbeat_channel=1)
+    relay.open()
+    relay.toggle_heartbeat()
+    relay.close()
+    assert calls == [
+        ('open', '/dev/comedi0'),
+        ('config', 2, 0, True),
+        ('write', 2, 0, 1),  # relay OFF on open
+        ('config', 2, 1, True),
+        ('write', 2, 1, 0),  # heartbeat low
+        ('write', 2, 1, 1),  # one edge
+        ('write', 2, 0, 1),  # OFF before close
+        ('close',),
+    ]
+
+
+def test_comedi_read_failure_is_a_relay_error(monkeypatch):
+    fake_comedi(monkeypatch, fail_read=True)
+    relay = ComediRelay()
+    relay.open()
+    with pytest.raises(RelayError, match='reading comedi DIO 2/0'):
+        relay.read()
+
+
+def test_comedi_heartbeat_on_the_relay_channel_is_refused():
+    with pytest.raises(ConfigurationError, match='its own DIO channel'):
+        ComediRelay(channel=2, heartbeat_channel=2)

@@ -126,6 +126,8 @@ _PROTOTYPES: dict[str, tuple[object, list[object]]] = {
                                          ctypes.c_uint]),
     "comedi_dio_write": (ctypes.c_int, [ctypes.c_void_p, ctypes.c_uint, ctypes.c_uint,
                                         ctypes.c_uint]),
+    "comedi_dio_read": (ctypes.c_int, [ctypes.c_void_p, ctypes.c_uint, ctypes.c_uint,
+                                       ctypes.POINTER(ctypes.c_uint)]),
     "comedi_command_test": (ctypes.c_int, [ctypes.c_void_p, ctypes.POINTER(ComediCmd)]),
     "comedi_command": (ctypes.c_int, [ctypes.c_void_p, ctypes.POINTER(ComediCmd)]),
     "comedi_cancel": (ctypes.c_int, [ctypes.c_void_p, ctypes.c_uint]),
@@ -332,6 +334,13 @@ class ComediDevice:
         """Drive a digital output line high (truthy) or low."""
         self._check(self.comedi.lib.comedi_dio_write(self.handle, subdevice, channel,
                                                      1 if bit else 0), "comedi_dio_write")
+
+    def dio_read(self, subdevice: int, channel: int) -> int:
+        """Read a digital line's level (0 or 1)."""
+        bit = ctypes.c_uint(0)
+        self._check(self.comedi.lib.comedi_dio_read(self.handle, subdevice, channel,
+                                                    ctypes.byref(bit)), "comedi_dio_read")
+        return int(bit.value)
 
     def start_timed_acquisition(
         self,
