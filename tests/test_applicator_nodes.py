@@ -1,18 +1,26 @@
-"""The controller and relay nodes over DDS: commands, active-low output and fail-safe OFF."""
+"""The controller and relay nodes over DDS: leased commands, active-low output, fail-safe
+OFF, the external watchdog's heartbeat and the relay's rates."""
 
 from __future__ import annotations
 
+from pathlib import Path
 import signal
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray
-from graph_runner import latest_values
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from graph_runner import latest_status, latest_values
 import pytest
 from rclpy.duration import Duration
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.time import Time
 from sensor_msgs.msg import Temperature
 
 from applicator_control.qos import COMMAND_QOS, ESTIMATE_QOS, EVENT_QOS, STATE_QOS
+from applicator_control.watchdog_hardware import (
+    heartbeat_edges,
+    parse_pin_log,
+    spreading_intervals,
+)
 from friction_msgs.msg import (
     ApplicationCommand,
     ApplicatorState,
@@ -21,11 +29,14 @@ from friction_msgs.msg import (
     WheelSamples,
 )
 
-from node_processes import finish, interrupt, start
+from node_processes import finish, interrupt, start, wait_until
 from topic_probe import TopicProbe
 
 WATCHDOG_S = 1.0
 STATE_PERIOD_S = 0.1
+HARDWARE_TIMEOUT_S = 0.25
+LEASE_S = 0.5
+"""s; the lease the tests give an ON (the controller's depends on its inputs' freshness)."""
 
 
 @pytest.fixture
@@ -47,48 +58,105 @@ def latest_state(probe: TopicProbe) -> ApplicatorState | None:
     return states[-1] if states else None
 
 
+def stamped(probe: TopicProbe, apply: bool, age_s: float = 0.0,
+            lease_s: float | None = LEASE_S) -> ApplicationCommand:
+    """A command stamped `age_s` before now on the probe's clock; an ON leased for
+    `lease_s` from its stamp (None: no lease)."""
+    command = ApplicationCommand(apply=apply)
+    stamp = probe.node.get_clock().now() - Duration(seconds=age_s)
+    command.header.stamp = stamp.to_msg()
+    if apply and lease_s is not None:
+        command.valid_until = (stamp + Duration(seconds=lease_s)).to_msg()
+    return command
+
+
+def relay_values(probe: TopicProbe) -> dict[str, str]:
+    """Key/values of the relay's newest status on /diagnostics."""
+    return latest_values(probe.messages('/diagnostics'), 'relay_node:')
+
+
+def command_publisher(probe: TopicProbe, readers: int = 1):
+    commands = probe.publisher('/applicator/command', ApplicationCommand, COMMAND_QOS)
+    assert probe.wait_for(lambda: commands.get_subscription_count() >= readers, 20)
+    return commands
+
+
+def keep_on(probe: TopicProbe, commands, **lease) -> bool:
+    """Send a leased ON (repeated like the controller's heartbeat: discovery may drop the
+    very first); true once the relay reports ON."""
+    commands.publish(stamped(probe, True, **lease))
+    return (state := latest_state(probe)) is not None and state.applicator_on
+
+
 def test_relay_follows_commands_active_low_and_trips_its_watchdog(probe):
     proc = relay()
     try:
         assert probe.wait_for(lambda: latest_state(probe) is not None, 20), 'no state'
         first = probe.messages('/applicator/state')[0]
         assert not first.applicator_on and first.relay_output, 'must start OFF (pin high)'
-        commands = probe.publisher('/applicator/command', ApplicationCommand, COMMAND_QOS)
-        assert probe.wait_for(lambda: commands.get_subscription_count() > 0, 10)
-        for _ in range(10):
-            commands.publish(ApplicationCommand(apply=True))
+        assert first.output == ApplicatorState.OUTPUT_OFF
+        commands = command_publisher(probe)
+        for _ in range(10):  # leases far longer than the watchdog: the watchdog ends it
+            commands.publish(stamped(probe, True, lease_s=30.0))
             time.sleep(0.05)
         state = latest_state(probe)
         assert state.applicator_on and state.commanded_on and not state.relay_output
-        assert state.fault == ''
+        assert state.output == ApplicatorState.OUTPUT_ON and state.fault == ''
+        assert Time.from_msg(state.lease_expiry).nanoseconds > 0
         stopped = time.monotonic()
         assert probe.wait_for(lambda: not latest_state(probe).applicator_on, 5)
         tripped_after = time.monotonic() - stopped
         assert tripped_after <= WATCHDOG_S + 2 * STATE_PERIOD_S + 0.1, tripped_after
-        assert latest_state(probe).fault.startswith('watchdog')
-        assert latest_state(probe).relay_output  # OFF is the high level
+        state = latest_state(probe)
+        assert state.fault.startswith('watchdog') and state.output == ApplicatorState.OUTPUT_OFF
+        assert state.relay_output and Time.from_msg(state.lease_expiry).nanoseconds == 0
     finally:
         code, output = interrupt(proc)
     assert code == 0, output
 
 
-def test_relay_ignores_a_stale_command_and_counts_it(probe):
+def test_a_leased_on_ends_at_its_valid_until(probe):
+    """One ON leased for 0.5 s, a watchdog of 2 s: the lease ends it, every state period."""
+    proc = relay('-p', 'watchdog_s:=2.0')
+    try:
+        assert probe.wait_for(lambda: latest_state(probe) is not None, 20), 'no state'
+        commands = command_publisher(probe, readers=2)  # this probe's recorder and the relay
+        on = stamped(probe, True)
+        commands.publish(on)
+        assert probe.wait_for(lambda: latest_state(probe).applicator_on, 5), 'not ON'
+        published = Time.from_msg(latest_state(probe).lease_expiry)
+        assert abs((published - Time.from_msg(on.valid_until)).nanoseconds) < 1000
+        assert probe.wait_for(lambda: not latest_state(probe).applicator_on, 5)
+        off = Time.from_msg(latest_state(probe).header.stamp)
+        late = (off - Time.from_msg(on.valid_until)).nanoseconds * 1e-9
+        assert 0.0 <= late <= STATE_PERIOD_S + 0.1, late
+        assert latest_state(probe).fault.startswith('lease: the ON expired')
+    finally:
+        code, output = interrupt(proc)
+    assert code == 0, output
+
+
+def test_relay_refuses_an_on_without_a_lease_and_ignores_a_stale_command(probe):
     probe.record('/diagnostics', DiagnosticArray, 50)
     proc = relay()
     try:
         assert probe.wait_for(lambda: latest_state(probe) is not None, 20), 'no state'
-        commands = probe.publisher('/applicator/command', ApplicationCommand, COMMAND_QOS)
-        # one command only: wait for the relay, not just this probe's own recorder
-        assert probe.wait_for(lambda: commands.get_subscription_count() >= 2, 10)
-        commands.publish(stamped(probe, True, age_s=5.0))
-        assert probe.wait_for(lambda: stale_commands(probe) == '1', 5), \
+        # one command at a time: wait for the relay, not just this probe's own recorder
+        commands = command_publisher(probe, readers=2)
+        commands.publish(stamped(probe, True, lease_s=None))  # as `ros2 topic pub` would
+        commands.publish(stamped(probe, True, lease_s=-0.1))  # expired on arrival
+        assert probe.wait_for(lambda: relay_values(probe).get('refused_commands') == '2', 5), \
+            'ONs without a valid lease not counted'
+        commands.publish(stamped(probe, True, age_s=5.0, lease_s=10.0))
+        assert probe.wait_for(lambda: relay_values(probe).get('stale_commands') == '1', 5), \
             'stale command not counted'
-        assert not latest_state(probe).applicator_on
+        assert not any(state.applicator_on for state in probe.messages('/applicator/state'))
         commands.publish(stamped(probe, True))
         assert probe.wait_for(lambda: latest_state(probe).applicator_on, 5), 'fresh ON ignored'
     finally:
         code, output = interrupt(proc)
     assert code == 0, output
+    assert 'refused an ON without a lease (valid_until 0)' in output, output
     assert 'ignored a stale ON command, 5.0' in output, output
 
 
@@ -109,13 +177,12 @@ def test_a_backlog_after_a_stall_does_not_switch_the_relay_on(every_state):
     proc = relay()
     try:
         assert probe.wait_for(lambda: latest_state(probe) is not None, 20), 'no state'
-        commands = probe.publisher('/applicator/command', ApplicationCommand, COMMAND_QOS)
-        assert probe.wait_for(lambda: commands.get_subscription_count() >= 1, 10)
+        commands = command_publisher(probe)
 
         def send(apply: bool, seconds: float) -> None:
             end = time.monotonic() + seconds
             while time.monotonic() < end:
-                commands.publish(stamped(probe, apply))
+                commands.publish(stamped(probe, apply, lease_s=2.0))
                 time.sleep(0.2)  # the controller's heartbeat
 
         send(True, 1.0)
@@ -137,28 +204,38 @@ def test_a_backlog_after_a_stall_does_not_switch_the_relay_on(every_state):
     assert 'ignored a stale ON command' in output, output
 
 
-def stamped(probe: TopicProbe, apply: bool, age_s: float = 0.0) -> ApplicationCommand:
-    """A command stamped `age_s` before now on the probe's clock."""
-    command = ApplicationCommand(apply=apply)
-    command.header.stamp = (probe.node.get_clock().now() - Duration(seconds=age_s)).to_msg()
-    return command
-
-
-def stale_commands(probe: TopicProbe) -> str | None:
-    """`stale_commands` of the relay's newest status on /diagnostics."""
-    return latest_values(probe.messages('/diagnostics'), 'relay_node:').get('stale_commands')
+def test_the_relay_publishes_at_its_documented_rates(every_state):
+    """Commands at 20 Hz for 3 s: the state every state period and on a change (not per
+    command), /diagnostics once per diagnostics_period_s (1 s)."""
+    probe = every_state
+    probe.record('/diagnostics', DiagnosticArray, QoSProfile(
+        depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+    proc = relay()
+    try:
+        assert probe.wait_for(lambda: latest_state(probe) is not None, 20), 'no state'
+        commands = command_publisher(probe)
+        assert probe.wait_for(lambda: keep_on(probe, commands), 5), 'not ON'
+        begin = time.monotonic()
+        while time.monotonic() < begin + 3.0:
+            commands.publish(stamped(probe, True))
+            time.sleep(0.05)
+        end = time.monotonic()
+        states = [t for t, _ in probe.timed_messages('/applicator/state') if begin <= t < end]
+        reports = [t for t, array in probe.timed_messages('/diagnostics') if begin <= t < end
+                   and any(s.name.startswith('relay_node:') for s in array.status)]
+    finally:
+        code, output = interrupt(proc)
+    assert code == 0, output
+    assert 20 <= len(states) <= 3.0 / STATE_PERIOD_S + 5, len(states)
+    assert 2 <= len(reports) <= 4, len(reports)
 
 
 @pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGTERM])
 def test_relay_ends_off_on_signal(probe, stop_signal):
-    proc = relay('-p', 'watchdog_s:=30.0')
+    proc = relay('-p', 'watchdog_s:=2.0')
     try:
-        commands = probe.publisher('/applicator/command', ApplicationCommand, COMMAND_QOS)
-        assert probe.wait_for(lambda: commands.get_subscription_count() > 0, 20)
-        def commanded_on() -> bool:  # repeat like the controller's heartbeat: discovery
-            commands.publish(ApplicationCommand(apply=True))  # may drop the very first
-            return (s := latest_state(probe)) is not None and s.applicator_on
-        assert probe.wait_for(commanded_on, 5)
+        commands = command_publisher(probe)
+        assert probe.wait_for(lambda: keep_on(probe, commands, lease_s=30.0), 5)
         proc.send_signal(stop_signal)
         code, out = finish(proc)
     finally:
@@ -169,6 +246,83 @@ def test_relay_ends_off_on_signal(probe, stop_signal):
     assert latest_state(probe).relay_output
 
 
+# --- the external watchdog: a heartbeat output, modelled from the sim pin log ----------
+
+
+def process_stopped(proc) -> bool:
+    """Whether the process is stopped (SIGSTOP delivered): state T in /proc/<pid>/stat."""
+    stat = Path(f'/proc/{proc.pid}/stat').read_text()
+    return stat[stat.rindex(')') + 2] in 'Tt'
+
+
+@pytest.mark.parametrize('stop_signal', [signal.SIGKILL, signal.SIGSTOP])
+def test_a_dead_or_stopped_relay_process_stops_the_spreader_within_the_hardware_timeout(
+        probe, tmp_path, stop_signal):
+    """The relay process dies (SIGKILL) or hangs (SIGSTOP) while ON, its pin left ON: the
+    modelled monostable stops the spreader within hardware_timeout_s of the last
+    heartbeat edge, where the relay pin alone would have stayed ON."""
+    pins = tmp_path / 'pins.csv'
+    proc = relay('-p', f'sim.pin_log:={pins}', '-p', f'hardware_timeout_s:={HARDWARE_TIMEOUT_S}')
+    try:
+        commands = command_publisher(probe)
+        assert probe.wait_for(lambda: keep_on(probe, commands), 10), 'not ON'
+        assert probe.wait_for(lambda: latest_state(probe).hardware_watchdog == 'toggling', 2)
+        began = time.monotonic()
+        while time.monotonic() < began + 1.0:  # ON, renewed like the controller's heartbeat
+            commands.publish(stamped(probe, True))
+            time.sleep(0.05)
+        proc.send_signal(stop_signal)
+        stopped = time.monotonic()
+        if stop_signal == signal.SIGKILL:
+            proc.wait(timeout=10)
+        else:
+            assert wait_until(lambda: process_stopped(proc), 5), 'SIGSTOP not delivered'
+        # the process writes nothing more: its pin timeline is final while it is stopped
+        samples = parse_pin_log(pins.read_text())
+        end = stopped + 5.0
+        last_edge = heartbeat_edges(samples)[-1]
+        spreading = spreading_intervals(samples, HARDWARE_TIMEOUT_S, end)
+        without_watchdog = spreading_intervals(samples, None, end)
+        if stop_signal == signal.SIGSTOP:
+            proc.send_signal(signal.SIGCONT)  # it wakes up past the lease: OFF at once
+            assert probe.wait_for(lambda: not latest_state(probe).applicator_on, 5)
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGCONT)
+            code, output = interrupt(proc)
+            assert code == 0, output
+    assert samples[-1].relay is False, 'the relay pin must have been left ON (low)'
+    assert without_watchdog[-1][1] == end, 'without the watchdog the spreader stays ON'
+    assert last_edge <= stopped
+    start_on, stop_on = spreading[-1]
+    assert start_on <= began, 'the spreader ran on while the heartbeat toggled'
+    assert stop_on == pytest.approx(last_edge + HARDWARE_TIMEOUT_S)
+    assert stop_on - stopped <= HARDWARE_TIMEOUT_S, 'ON past the hardware timeout'
+
+
+def test_without_heartbeat_hardware_the_relay_warns(probe):
+    probe.record('/diagnostics', DiagnosticArray, 50)
+    proc = relay('-p', 'sim.heartbeat:=false')
+    try:
+        commands = command_publisher(probe)
+
+        def warned() -> bool:
+            commands.publish(stamped(probe, False))  # a healthy controller's heartbeat
+            status = latest_status(probe.messages('/diagnostics'), 'relay_node:')
+            return status is not None and status.level == DiagnosticStatus.WARN
+        assert probe.wait_for(warned, 10), 'no WARN on /diagnostics'
+        assert 'a dead relay process leaves the output at its last level' in \
+            latest_status(probe.messages('/diagnostics'), 'relay_node:').message
+        assert latest_state(probe).hardware_watchdog == 'absent'
+        assert relay_values(probe)['hardware_watchdog'] == 'absent'
+    finally:
+        code, output = interrupt(proc)
+    assert code == 0, output
+    assert output.count('no heartbeat output') == 1, output
+    assert '[WARN]' in next(line for line in output.splitlines()
+                            if 'no heartbeat output' in line)
+
+
 @pytest.mark.parametrize(('backend', 'expected'), [
     ('gpiod', 'gpiod'), ('comedi', 'comedi'), ('solenoid', "unknown relay backend 'solenoid'"),
 ])
@@ -177,6 +331,20 @@ def test_relay_reports_an_absent_backend_clearly(backend, expected):
     code, out = finish(proc, timeout=30)
     assert code == 1, out
     assert expected in out and 'Traceback' not in out, out
+
+
+@pytest.mark.parametrize(('param', 'expected'), [
+    ('watchdog_s:=5.0', 'watchdog_s out of range'),
+    ('state_period_s:=0.3', 'state_period_s must be in [0.01, 0.125] s'),
+    ('hardware_timeout_s:=0.1', 'state_period_s must be in [0.01, 0.05] s'),
+])
+def test_relay_refuses_unsafe_limits_at_start_up(param, expected):
+    proc = start('applicator_control', 'relay_node', '--ros-args', '-p', param)
+    code, out = finish(proc, timeout=30)
+    assert code == 1, out
+    lines = [line for line in out.splitlines() if '[FATAL]' in line]
+    assert len(lines) == 1 and expected in lines[0], out
+    assert 'Traceback' not in out, out
 
 
 def feed_cold_icy_road(probe: TopicProbe, seconds: float) -> None:

@@ -20,6 +20,7 @@ START_UP_CASES = [
     ('friction_sensing', 'steering_compensation_node', 'lag_max_s:=-1.0', 'lag'),
     ('daq_driver', 'daq_node', 'source:=floppy', "unknown source 'floppy'"),
     ('applicator_control', 'relay_node', 'backend:=solenoid', "unknown relay backend"),
+    ('applicator_control', 'relay_node', 'watchdog_s:=10.0', 'watchdog_s'),
     ('applicator_control', 'controller_node', 'material:=gravel', 'gravel'),
     ('roadwatch_driver', 'roadwatch_node', 'stale_timeout_s:=-1.0', 'timeout_s'),
 ]
@@ -40,6 +41,8 @@ RUNTIME_CASES = [
     ('friction_sensing', 'change_detector_node', Parameter('mu_threshold', value=1.2)),
     ('applicator_control', 'controller_node', Parameter('mu_on_below', value=0.9)),
     ('daq_driver', 'daq_node', Parameter('calibration.lateral_force.gain', value=0.0)),
+    ('applicator_control', 'relay_node', Parameter('watchdog_s', value=0.2)),
+    ('applicator_control', 'relay_node', Parameter('watchdog_s', value=3.0)),
 ]
 
 

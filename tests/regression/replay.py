@@ -110,10 +110,10 @@ MATCHED: dict[str, tuple[int, int]] = {
 }
 SETTLE_S = 1.0
 """s after the graph looks matched from here, so every node has matched its peers too."""
-RELAY_WATCHDOG_S = 10.0
+RELAY_WATCHDOG_S = 2.0
 """relay_node's watchdog counts wall time while the heartbeat comes every 0.2 s of data
 time: its default 1 s would trip whenever the replay pauses (the player waiting for the
-slowest node, a busy machine)."""
+slowest node, a busy machine), so it gets its largest allowed value."""
 
 RATE_FACTOR = 0.0
 """As fast as the subscribers take the messages."""
