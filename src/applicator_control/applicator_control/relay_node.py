@@ -16,7 +16,7 @@ from __future__ import annotations
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.exceptions import InvalidParameterValueException
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.time import Time
@@ -120,10 +120,11 @@ class RelayNode(Node):
         self.create_timer(self.get_parameter('diagnostics_period_s').value, self._report)
 
     def _declare(self, name: str, default: float, descriptor: ParameterDescriptor) -> None:
-        """Declare a bounded parameter; a value out of its range is one clear error."""
+        """Declare a bounded parameter; a value out of its range or of another type (an
+        integer such as `watchdog_s:=2`) is one clear error."""
         try:
             self.declare_parameter(name, default, descriptor)
-        except InvalidParameterValueException as error:
+        except (InvalidParameterTypeException, InvalidParameterValueException) as error:
             raise ConfigurationError(str(error)) from None
 
     def _limits(self, changed: dict[str, float]) -> RelayLimits:
@@ -153,7 +154,7 @@ class RelayNode(Node):
         now = self._now()
         stamp = Time.from_msg(msg.header.stamp).nanoseconds * 1e-9
         age = 0.0 if stamp == 0.0 else now - stamp
-        before = self._last_published
+        before = self._supervisor.snapshot()
         state = self._supervisor.command(
             msg.apply, now, Time.from_msg(msg.valid_until).nanoseconds * 1e-9, age)
         what = 'ON' if msg.apply else 'OFF'
