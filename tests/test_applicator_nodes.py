@@ -10,12 +10,16 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from graph_runner import latest_status, latest_values
 import pytest
+import rclpy
+from rclpy.context import Context
 from rclpy.duration import Duration
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.time import Time
 from sensor_msgs.msg import Temperature
 
 from applicator_control.qos import COMMAND_QOS, ESTIMATE_QOS, EVENT_QOS, STATE_QOS
+from applicator_control.relay_node import RelayNode
 from applicator_control.watchdog_hardware import (
     heartbeat_edges,
     parse_pin_log,
@@ -323,6 +327,52 @@ def test_without_heartbeat_hardware_the_relay_warns(probe):
                             if 'no heartbeat output' in line)
 
 
+def test_an_unreadable_output_is_published_as_unknown_with_an_error():
+    """relay_node in this process, its sim output made unreadable: the state says
+    OUTPUT_UNKNOWN (never OFF) and /diagnostics says ERROR; readable again, OFF and OK."""
+    context = Context()
+    rclpy.init(context=context)
+    try:
+        node = RelayNode(context=context)
+        listener = rclpy.create_node('unknown_probe', context=context)
+        states, arrays = [], []
+        listener.create_subscription(ApplicatorState, 'applicator/state', states.append,
+                                     STATE_QOS)
+        listener.create_subscription(DiagnosticArray, '/diagnostics', arrays.append, 10)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        executor.add_node(listener)
+
+        def spin_until(predicate, timeout: float = 10.0) -> bool:
+            deadline = time.monotonic() + timeout
+            while time.monotonic() < deadline and not predicate():
+                executor.spin_once(timeout_sec=0.05)
+            return predicate()
+
+        def relay_level() -> int | None:
+            status = latest_status(arrays, 'relay_node:')
+            return None if status is None else status.level
+
+        def reported_output() -> str | None:
+            return latest_values(arrays, 'relay_node:').get('output')
+
+        assert spin_until(lambda: states and relay_level() is not None), 'no state or report'
+        node._supervisor._backend.fail_reads = True  # the sim backend's injected failure
+        assert spin_until(lambda: states[-1].output == ApplicatorState.OUTPUT_UNKNOWN)
+        assert not states[-1].applicator_on and 'read-back failed' in states[-1].fault
+        assert spin_until(lambda: reported_output() == 'UNKNOWN'), 'not reported UNKNOWN'
+        assert relay_level() == DiagnosticStatus.ERROR
+        node._supervisor._backend.fail_reads = False
+        assert spin_until(lambda: states[-1].output == ApplicatorState.OUTPUT_OFF)
+        assert 'read-back' not in states[-1].fault  # the watchdog's fault (no command) stays
+        assert spin_until(lambda: reported_output() == 'OFF')
+        executor.shutdown()
+        node.destroy_node()
+        listener.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
 @pytest.mark.parametrize(('backend', 'expected'), [
     ('gpiod', 'gpiod'), ('comedi', 'comedi'), ('solenoid', "unknown relay backend 'solenoid'"),
 ])
@@ -376,7 +426,7 @@ def feed_cold_icy_road(probe: TopicProbe, seconds: float) -> None:
         time.sleep(0.05)
 
 
-def test_killing_the_controller_turns_the_relay_off_within_the_watchdog(probe):
+def test_killing_the_controller_turns_the_relay_off_within_its_lease_or_the_watchdog(probe):
     relay_proc = relay()
     controller = start('applicator_control', 'controller_node')
     try:
@@ -390,7 +440,7 @@ def test_killing_the_controller_turns_the_relay_off_within_the_watchdog(probe):
         assert probe.wait_for(lambda: not latest_state(probe).applicator_on, 5)
         off_after = time.monotonic() - killed
         assert off_after <= WATCHDOG_S + 2 * STATE_PERIOD_S + 0.1, off_after
-        assert latest_state(probe).fault.startswith('watchdog')
+        assert latest_state(probe).fault.startswith(('lease', 'watchdog'))  # the first ends it
     finally:
         controller.kill()
         finish(controller)

@@ -13,6 +13,8 @@ transient-local, so a late `ros2 topic echo` still sees the current output.
 
 from __future__ import annotations
 
+from typing import Any
+
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
@@ -66,8 +68,8 @@ HEARTBEAT_ABSENT = 'no heartbeat output: a dead relay process leaves the output 
 class RelayNode(Node):
     """Applies leased ApplicationCommand on/off to the relay output through a supervisor."""
 
-    def __init__(self) -> None:
-        super().__init__('relay_node')
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('relay_node', **kwargs)
         self.declare_parameter('backend', 'sim', ParameterDescriptor(
             description=f'output backend: {", ".join(RELAY_BACKENDS)}', read_only=True))
         self.declare_parameter('active_low', True, ParameterDescriptor(
