@@ -20,6 +20,7 @@ START_UP_CASES = [
     ('friction_sensing', 'steering_compensation_node', 'lag_max_s:=-1.0', 'lag'),
     ('daq_driver', 'daq_node', 'source:=floppy', "unknown source 'floppy'"),
     ('applicator_control', 'relay_node', 'backend:=solenoid', "unknown relay backend"),
+    ('applicator_control', 'relay_node', 'watchdog_s:=10.0', 'watchdog_s'),
     ('applicator_control', 'controller_node', 'material:=gravel', 'gravel'),
     ('applicator_control', 'controller_node', 'heartbeat_period_s:=1.0', 'heartbeat_period_s'),
     ('applicator_control', 'controller_node', 'estimate_timeout_s:=5.0', 'estimate_timeout_s'),
@@ -47,6 +48,8 @@ RUNTIME_CASES = [
     ('applicator_control', 'controller_node', Parameter('max_temperature_age_s', value=600.0)),
     ('applicator_control', 'controller_node', Parameter('stall_s', value=1.0)),
     ('daq_driver', 'daq_node', Parameter('calibration.lateral_force.gain', value=0.0)),
+    ('applicator_control', 'relay_node', Parameter('watchdog_s', value=0.2)),
+    ('applicator_control', 'relay_node', Parameter('watchdog_s', value=3.0)),
 ]
 
 
