@@ -636,10 +636,13 @@ def test_a_detector_parameter_change_during_a_spot_stops_until_it_has_decided_ag
     result = graph.call(SetParameters, '/change_detector_node/set_parameters',
                         SetParameters.Request(parameters=[value])).results[0]
     assert result.successful, result.reason
-    assert wait_until(lambda: any(
-        stamp_seconds(d.header.stamp) >= fault_s - 0.1 and d.reason == 'parameters changed'
-        for d in graph.messages(DECISION)), 5), 'the decision did not restart'
-    record_row(graph, 'change_detector_node parameter change', fault_s, 0.0)
+    def restarted() -> list[float]:
+        return [stamp_seconds(d.header.stamp) for d in graph.messages(DECISION)
+                if stamp_seconds(d.header.stamp) >= fault_s and d.reason == 'parameters changed']
+
+    assert wait_until(restarted, 5), 'the decision did not restart'
+    record_row(graph, 'change_detector_node parameter change (from its unknown decision)',
+               restarted()[0], 0.0)
     assert_recovered(graph, len(graph.messages(DIAGNOSTICS)), time.time())
 
 

@@ -117,6 +117,11 @@ RELAY_WATCHDOG_S = 2.0
 time: its default 1 s would trip whenever the replay pauses (the player waiting for the
 slowest node, a busy machine), so it gets its largest allowed value."""
 
+CONTROLLER_HEARTBEAT_S = 0.05
+"""controller_node's heartbeat_period_s here: an ON's lease ends 0.5 s of data time after
+the newest estimate, which the clock may lead by up to MAX_LAG_S, so the lease is renewed
+more often than at the default 0.2 s."""
+
 RATE_FACTOR = 0.0
 """As fast as the subscribers take the messages."""
 MAX_LAG_S = 0.4
@@ -184,12 +189,15 @@ def bag_summary(path: Path) -> tuple[dict[str, int], int]:
 
 def node_args(name: str, overrides: Mapping[str, Mapping[str, object]]) -> list[str]:
     """The ROS arguments of a graph node on the bag's time: lossless friction nodes, a
-    relay watchdog that tolerates a paused replay, then `overrides[name]`."""
+    relay watchdog that tolerates a paused replay, a controller heartbeat that renews
+    leases faster than the clock's lead eats them, then `overrides[name]`."""
     args = ['--ros-args', '-p', 'use_sim_time:=true']
     if name in FRICTION_NODES:
         args += ['-p', 'reliable:=true']
     if name == 'relay_node':
         args += ['-p', f'watchdog_s:={RELAY_WATCHDOG_S}']
+    if name == 'controller_node':
+        args += ['-p', f'heartbeat_period_s:={CONTROLLER_HEARTBEAT_S}']
     for key, value in overrides.get(name, {}).items():
         args += ['-p', f'{key}:={value}']
     return args
