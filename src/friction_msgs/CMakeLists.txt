@@ -2,7 +2,6 @@ cmake_minimum_required(VERSION 3.8)
 project(friction_msgs)
 
 find_package(ament_cmake REQUIRED)
-find_package(ament_cmake_python REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
 find_package(builtin_interfaces REQUIRED)
 find_package(std_msgs REQUIRED)
@@ -24,8 +23,5 @@ rosidl_generate_interfaces(${PROJECT_NAME}
 )
 
 ament_export_dependencies(rosidl_default_runtime)
-
-# the nodes' shared main() and /diagnostics reporter (Python), next to the messages
-ament_python_install_package(snowplow_runtime)
 
 ament_package()

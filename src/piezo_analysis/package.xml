@@ -13,6 +13,7 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>friction_msgs</exec_depend>
+  <exec_depend>snowplow_runtime</exec_depend>
   <!-- rosbags (bag input) has no rosdep key: pip install rosbags (requirements.txt) -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
