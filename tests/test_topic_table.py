@@ -3,16 +3,21 @@
 Every node of the graph is started from the install (daq_node on its simulator, the
 RoadWatch driver on a simulated sensor over a pty, the relay on its sim backend). Every
 topic they publish must be a row of the README's `### Topics` table, with the row's type
-and QoS, and its `ros2 topic echo` example must name that topic.
+and QoS; its `ros2 topic echo` example must name that topic and a field the message has
+(there is no ros2cli here, so the example is parsed rather than run), and a rate the row
+states is measured on the running graph.
 """
 
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
 import re
+import time
+from typing import NamedTuple
 
 import pytest
-from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from roadwatch_driver.simulator import RoadWatchSimulator
 
@@ -29,58 +34,169 @@ QOS = {
 NOT_PUBLISHED_BY_DEFAULT = {'/clock'}
 """Rows the default graph does not publish (daq_node publish_clock:=false)."""
 ROS_INTERNAL = {'/rosout', '/parameter_events'}
+RATE_WINDOW_S = 6.0
+"""How long each stated rate is measured."""
+RATE_TOLERANCE = 0.3
+"""Relative tolerance of a measured rate (a loaded two-core machine, a 6 s window)."""
 
 
-def readme_topics() -> dict[str, tuple[str, str, str]]:
-    """topic: (type, QoS name, example) from the README's `### Topics` table."""
+class Row(NamedTuple):
+    msg_type: str
+    rate: str
+    qos: str
+    example: str
+
+
+def readme_topics() -> dict[str, Row]:
+    """topic: its row of the README's `### Topics` table."""
     section = re.search(r'^### Topics\n(.*?)(?=^#)', README.read_text(), flags=re.S | re.M)
     assert section is not None, 'README has no "### Topics" section'
-    rows = re.findall(r'^\| `(/[^`]+)` \| `([^`]+)` \| [^|]+ \| (\w+) \| `([^`]+)` \|$',
+    rows = re.findall(r'^\| `(/[^`]+)` \| `([^`]+)` \| ([^|]+) \| (\w+) \| `([^`]+)` \|$',
                       section.group(1), flags=re.M)
     assert rows, 'the Topics table has no rows'
-    return {topic: (msg_type, qos, example) for topic, msg_type, qos, example in rows}
+    return {topic: Row(msg_type, rate.strip(), qos, example)
+            for topic, msg_type, rate, qos, example in rows}
+
+
+def stated_rate_hz(rate: str) -> float | None:
+    """The rate a row promises, in messages per second: its `N msg/s`, else its last
+    `N Hz` (the total); None for an event-driven row ("each change")."""
+    per_second = re.search(r'(\d+(?:\.\d+)?) msg/s', rate)
+    if per_second:
+        return float(per_second.group(1))
+    hertz = re.findall(r'(\d+(?:\.\d+)?) Hz', rate)
+    return float(hertz[-1]) if hertz else None
+
+
+def echo_field(example: str) -> str | None:
+    """The `--field` of a `ros2 topic echo` example, or None."""
+    words = example.split()
+    assert words[:3] == ['ros2', 'topic', 'echo'], example
+    options = words[4:]
+    known = {'--once': 0, '--field': 1}
+    field = None
+    while options:
+        option = options.pop(0)
+        assert option in known, f'{example}: unknown option {option}'
+        if option == '--field':
+            assert options, f'{example}: --field without a name'
+            field = options.pop(0)
+    return field
+
+
+def message_class(msg_type: str) -> type:
+    package, kind, name = msg_type.split('/')
+    return getattr(importlib.import_module(f'{package}.{kind}'), name)
+
+
+def has_field(msg_class: type, path: str) -> bool:
+    """Whether `path` (dotted, as ros2 topic echo --field takes it) names a field."""
+    message = msg_class()
+    for name in path.split('.'):
+        if name not in message.get_fields_and_field_types():
+            return False
+        message = getattr(message, name)
+    return True
 
 
 def test_every_row_is_well_formed():
-    for topic, (msg_type, qos, example) in readme_topics().items():
-        assert re.fullmatch(r'\w+/msg/\w+', msg_type), (topic, msg_type)
-        assert qos in QOS, (topic, qos)
-        assert example.split()[:4] == ['ros2', 'topic', 'echo', topic], example
+    for topic, row in readme_topics().items():
+        assert re.fullmatch(r'\w+/msg/\w+', row.msg_type), (topic, row.msg_type)
+        assert row.qos in QOS, (topic, row.qos)
+        assert row.example.split()[:4] == ['ros2', 'topic', 'echo', topic], row.example
+
+
+def test_every_example_field_is_a_field_of_the_topic_type():
+    fields = 0
+    for topic, row in readme_topics().items():
+        field = echo_field(row.example)
+        if field is not None:
+            fields += 1
+            assert has_field(message_class(row.msg_type), field), (topic, field)
+    assert fields, 'no example names a --field'
+
+
+def test_the_field_check_rejects_what_ros2_topic_echo_would():
+    from friction_msgs.msg import WheelSamples
+    assert has_field(WheelSamples, 'lateral_force')
+    assert has_field(WheelSamples, 'header.stamp')
+    assert not has_field(WheelSamples, 'lateral_force_n')
+    assert echo_field('ros2 topic echo /x --field a.b --once') == 'a.b'
+    assert stated_rate_hz('40 msg/s (10 samples each, 400 Hz)') == 40.0
+    assert stated_rate_hz('each frame (simulator: 2 Hz)') == 2.0
+    assert stated_rate_hz('1 Hz per node, relay_node 10 Hz (16 Hz together)') == 16.0
+    assert stated_rate_hz('each change of the decision') is None
+
+
+class Observed(NamedTuple):
+    publishers: dict[str, list]
+    """topic: publisher endpoint infos of the graph's nodes."""
+    rates: dict[str, float]
+    """topic: measured messages per second, for every row that states a rate."""
 
 
 @pytest.fixture(scope='module')
-def graph_topics(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list]:
-    """topic: publisher endpoint infos, of the whole graph running on its defaults."""
+def graph(tmp_path_factory: pytest.TempPathFactory) -> Observed:
+    """The whole graph running on its defaults: what it offers and how often."""
     link = str(Path(tmp_path_factory.mktemp('roadwatch')) / 'roadwatch')
+    table = readme_topics()
+    timed = {topic: row for topic, row in table.items()
+             if topic not in NOT_PUBLISHED_BY_DEFAULT and stated_rate_hz(row.rate) is not None}
     procs = []
     with RoadWatchSimulator(pavement_temperature_c=-12.0, link_path=link), \
             TopicProbe('topic_table_probe') as probe:
+        for topic, row in timed.items():
+            reliability, _ = QOS[row.qos]
+            probe.record(topic, message_class(row.msg_type),
+                         QoSProfile(depth=200, reliability=reliability))
         try:
             for package, name in GRAPH:
                 args = ['--ros-args', '-p', f'port:={link}'] if name == 'roadwatch_node' else []
                 procs.append(start(package, name, *args))
             names = {name for _, name in GRAPH}
             assert wait_until(lambda: names <= set(probe.node.get_node_names()), 60)
-            expected = set(readme_topics()) - NOT_PUBLISHED_BY_DEFAULT
+            expected = set(table) - NOT_PUBLISHED_BY_DEFAULT
             wait_until(lambda: all(probe.node.get_publishers_info_by_topic(topic)
                                    for topic in expected), 30)
+            # every node reports: the graph is up; the DAQ streams its 37 s scenario
+            assert probe.wait_for(lambda: all(probe.messages(topic) for topic in timed), 30), \
+                [topic for topic in timed if not probe.messages(topic)]
+            time.sleep(1.0)  # the first second: discovery still settling
+            start_s = time.monotonic()
+            wait_until(lambda: time.monotonic() - start_s >= RATE_WINDOW_S, RATE_WINDOW_S + 5)
+            end_s = time.monotonic()
+            rates = {topic: sum(start_s <= t < end_s for t, _ in probe.timed_messages(topic))
+                     / (end_s - start_s) for topic in timed}
             topics = {topic: probe.node.get_publishers_info_by_topic(topic)
                       for topic, _ in probe.node.get_topic_names_and_types()
                       if topic not in ROS_INTERNAL}
         finally:
             exits = [interrupt(proc) for proc in procs]
     assert all(code == 0 for code, _ in exits), exits
-    return {topic: [i for i in infos if i.node_name in names] for topic, infos in topics.items()
-            if any(i.node_name in names for i in infos)}
+    publishers = {topic: [i for i in infos if i.node_name in names]
+                  for topic, infos in topics.items()
+                  if any(i.node_name in names for i in infos)}
+    return Observed(publishers, rates)
 
 
-def test_the_graph_publishes_what_the_table_says(graph_topics: dict[str, list]):
+def test_the_graph_publishes_what_the_table_says(graph: Observed):
     table = readme_topics()
-    assert set(graph_topics) <= set(table), f'not in the README: {set(graph_topics) - set(table)}'
-    assert set(table) - set(graph_topics) == NOT_PUBLISHED_BY_DEFAULT
-    for topic, infos in graph_topics.items():
-        msg_type, qos, _ = table[topic]
+    offered = graph.publishers
+    assert set(offered) <= set(table), f'not in the README: {set(offered) - set(table)}'
+    assert set(table) - set(offered) == NOT_PUBLISHED_BY_DEFAULT
+    for topic, infos in offered.items():
+        row = table[topic]
         for info in infos:
-            assert info.topic_type == msg_type, (topic, info.node_name, info.topic_type)
-            offered = (info.qos_profile.reliability, info.qos_profile.durability)
-            assert offered == QOS[qos], (topic, info.node_name, offered)
+            assert info.topic_type == row.msg_type, (topic, info.node_name, info.topic_type)
+            qos = (info.qos_profile.reliability, info.qos_profile.durability)
+            assert qos == QOS[row.qos], (topic, info.node_name, qos)
+
+
+def test_the_stated_rates_are_measured(graph: Observed):
+    table = readme_topics()
+    assert graph.rates, 'no row states a rate'
+    wrong = {topic: (round(measured, 1), stated_rate_hz(table[topic].rate))
+             for topic, measured in graph.rates.items()
+             if abs(measured - stated_rate_hz(table[topic].rate))
+             > RATE_TOLERANCE * stated_rate_hz(table[topic].rate)}
+    assert not wrong, f'measured / stated msg/s: {wrong}'
