@@ -8,11 +8,17 @@ name in its section must come back as one of its parameters, with the file's val
 from __future__ import annotations
 
 from pathlib import Path
+import runpy
+import sys
+import types
 
 import pytest
 from rcl_interfaces.srv import GetParameters
 from rclpy.parameter import parameter_value_to_python
 import yaml
+
+from snowplow_runtime.node_main import CONFIG_EXIT_CODE
+from snowplow_runtime.respawn import respawn_delay_s
 
 from node_processes import WORKSPACE, interrupt, start
 from snowplow_graph import GRAPH
@@ -20,6 +26,7 @@ from topic_probe import TopicProbe
 from workspace import readme_executables
 
 TRUCK = WORKSPACE / 'config' / 'truck.yaml'
+LAUNCH_FILE = WORKSPACE / 'launch' / 'snowplow.launch.py'
 # hardware the test machine does not have, replaced by the simulated equivalents
 SIMULATED = {
     'daq_node': ['source:=sim'],
@@ -51,11 +58,89 @@ def test_the_graph_is_the_readme_node_table_and_the_truck_file():
 
 def test_the_launch_file_starts_the_graph_with_the_truck_file():
     pytest.importorskip('launch_ros', reason='launch is part of a full Jazzy install')
-    import runpy
-    description = runpy.run_path(str(WORKSPACE / 'launch' / 'snowplow.launch.py'))[
-        'generate_launch_description']()
-    names = [entity.node_executable for entity in description.entities[1:]]
+    from launch_ros.actions import Node
+    description = runpy.run_path(str(LAUNCH_FILE))['generate_launch_description']()
+    names = [entity.node_executable for entity in description.entities
+             if isinstance(entity, Node)]
     assert names == [name for _, name in GRAPH]
+
+
+class Recorded:
+    """A launch class that keeps what it was constructed with."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        self.args, self.kwargs = args, kwargs
+
+
+LAUNCH_NAMES = {
+    'launch': ['LaunchContext', 'LaunchDescription'],
+    'launch.actions': ['DeclareLaunchArgument', 'RegisterEventHandler', 'TimerAction'],
+    'launch.event_handlers': ['OnProcessExit'],
+    'launch.events.process': ['ProcessExited'],
+    'launch.substitutions': ['LaunchConfiguration'],
+    'launch_ros.actions': ['Node'],
+}
+
+
+@pytest.fixture
+def described(monkeypatch: pytest.MonkeyPatch) -> tuple[list, dict[str, type]]:
+    """The launch file's entities, built with recording stand-ins for launch and launch_ros
+    (neither is installable here): its own logic runs, launch's does not."""
+    classes = {}
+    for module_name in ['launch.events', 'launch_ros', *LAUNCH_NAMES]:
+        module = types.ModuleType(module_name)
+        for name in LAUNCH_NAMES.get(module_name, []):
+            classes[name] = type(name, (Recorded,), {})
+            setattr(module, name, classes[name])
+        monkeypatch.setitem(sys.modules, module_name, module)
+    description = runpy.run_path(str(LAUNCH_FILE))['generate_launch_description']()
+    assert isinstance(description, classes['LaunchDescription'])
+    return description.args[0], classes
+
+
+def exit_event(returncode: int, shutting_down: bool = False):
+    return (types.SimpleNamespace(returncode=returncode),
+            types.SimpleNamespace(is_shutdown=shutting_down))
+
+
+def test_every_launch_argument_is_described(described):
+    entities, classes = described
+    arguments = [e for e in entities if isinstance(e, classes['DeclareLaunchArgument'])]
+    assert [a.args[0] for a in arguments] == ['params_file']
+    for argument in arguments:
+        assert len(argument.kwargs.get('description', '')) > 20, argument.args
+    assert Path(arguments[0].kwargs['default_value']) == TRUCK
+
+
+def test_the_launch_file_supervises_every_node_of_the_graph(described):
+    entities, classes = described
+    nodes = [e for e in entities if isinstance(e, classes['Node'])]
+    assert [n.kwargs['executable'] for n in nodes] == [name for _, name in GRAPH]
+    handlers = [e.args[0] for e in entities if isinstance(e, classes['RegisterEventHandler'])]
+    assert [h.kwargs['target_action'] for h in handlers] == nodes
+    for node in nodes:
+        assert not node.kwargs.get('respawn'), 'launch_ros respawns on every exit'
+
+
+def test_a_crash_is_restarted_later_each_time_and_a_fatal_configuration_error_never(described):
+    entities, classes = described
+    handler = next(e.args[0] for e in entities if isinstance(e, classes['RegisterEventHandler']))
+    name = handler.kwargs['target_action'].kwargs['executable']
+    assert handler.kwargs['on_exit'](*exit_event(CONFIG_EXIT_CODE)) is None
+    assert handler.kwargs['on_exit'](*exit_event(0)) is None
+    assert handler.kwargs['on_exit'](*exit_event(-9, shutting_down=True)) is None
+    periods = []
+    for _ in range(3):
+        timer = handler.kwargs['on_exit'](*exit_event(-9))
+        assert isinstance(timer, classes['TimerAction'])
+        periods.append(timer.kwargs['period'])
+        node, register = timer.kwargs['actions']
+        assert node.kwargs['executable'] == name
+        handler = register.args[0]
+        assert handler.kwargs['target_action'] is node
+    assert periods == [respawn_delay_s(-9, restarts) for restarts in range(3)]
+    assert periods[0] < periods[1] < periods[2]
+    assert handler.kwargs['on_exit'](*exit_event(CONFIG_EXIT_CODE)) is None
 
 
 @pytest.mark.parametrize(('package', 'name'), GRAPH, ids=[name for _, name in GRAPH])
