@@ -11,7 +11,7 @@ import itertools
 
 import numpy as np
 
-from daq_driver.scenario import Bump, Curve, SurfaceSegment
+from daq_driver.scenario_model import Bump, Curve, SurfaceSegment
 
 
 def surface_mu(position_m: np.ndarray, segments: Sequence[SurfaceSegment]) -> np.ndarray:

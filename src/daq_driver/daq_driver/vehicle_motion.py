@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from daq_driver.scenario import LaneChange, Scenario, SpeedChange, Trigger
+from daq_driver.scenario_model import LaneChange, Scenario, SpeedChange, Trigger
 
 
 @dataclass(frozen=True)

@@ -47,7 +47,7 @@ import numpy as np
 from scipy.signal import bilinear, butter, lfilter, lfilter_zi
 
 from daq_driver.route_features import bump_slope, curve_curvature, surface_mu
-from daq_driver.scenario import ROUGHNESS_LEVELS_M3, Scenario
+from daq_driver.scenario_model import ROUGHNESS_LEVELS_M3, Scenario
 from daq_driver.vehicle_motion import VehicleMotion
 from snowplow_runtime.units import mph_to_mps
 

@@ -1,189 +1,29 @@
-"""Steering compensation with the lateral accelerometer (report section 2.2, Figure 2.2).
+"""Steering compensation with the lateral accelerometer (report §2.2, Fig. 2.2).
 
-Force and lateral acceleration are low-pass filtered (Butterworth). Their delay is the
-lag d in a configurable range that maximises |C(d)|, the correlation coefficient of the
-LPF force and the LPF acceleration delayed by d, from exponentially forgetting
-co-moments (time constant ``delay_time_constant_s``), as in eq. 1.9-1.10 of the
-accelerometer aided filter. The compensated force is the raw force minus
-s * LPF acceleration delayed by d. The scale s [N/(m/s^2)] starts at ``initial_scale``
-and adapts slowly: s = (f Cov_L + s0 a0^2) / (f Var_L + a0^2), with Cov_L, Var_L the
-co-moments at lag d over ``scale_time_constant_s``, f = 1 - exp(-t / tau) the share of a
-time constant seen so far and a0 = ``scale_prior_accel_std_mps2``, so s starts at s0,
-stays near it while the truck drives straight and follows the regression coefficient
-once the acceleration varies much more than a0.
+The compensated force is F − s · a(t − d): a is the low-passed lateral acceleration
+(``steering_signals``), the lag d in a configured range maximises |C(d)|, the correlation
+coefficient of eq. 1.9–1.10 from exponentially forgetting co-moments, and the scale s
+[N/(m/s²)] is the ridge-regularised long-run regression coefficient
+s = (f Cov + s0 a0²) / (f Var + a0²). Lag and scale update every ``update_period_s`` at
+absolute sample indices (§1.4.3 allows it) and hold in between. The ``relative`` model
+divides instead: F / (1 + k a(t − d) / v²), k regressed from the log of the force.
 
-The lag and the scale are updated every ``update_period_s`` (at absolute sample indices
-that are multiples of the period, from co-moments of those samples) and held in
-between, which the report allows (section 1.4.3: the delay may be updated less often).
-
-Manoeuvre gate: during a strong steering transient the linear compensation leaves a
-residual: the accelerometer lags the slip angle (the truck's yaw/roll response), and the
-body sway it measures, which the force does not see, is subtracted with the scale
-(README.md, the benchmark's ``causes`` section). Where the correction
-|s * a| exceeds ``gate_force_n``, and for ``gate_hold_s`` after, the samples are returned
-as not good (the filter then holds its estimate; ``gate_force_n = 0`` disables this). The
-limit is a force, not a share of the measured force: on ice the force level falls with mu
-while the steering noise of the accelerometer does not, and a share would gate most of an
-icy road. The correction goes as a_y / v^2 (section 2.2), so the gate opens mainly at low
-speed, and only below ``gate_below_speed_mps`` (when the speed is given): on a straight
-icy skid pad at 50 mph body sway times the adapted scale exceeds 130 N, and a gate there
-made the estimate invalid for 2 s over the ice.
-
-Relative model (``model: relative``, an option). The steering changes the slip angle by
-lever * a / v^2 and with it the force by a *share*, whatever mu is (the whole force scales
-with mu, eq. 1.1): F = F0 (1 + k a / v^2) with one truck constant k [m]. The compensated
-force is F / (1 + k a(t - d) / v^2) (|k a / v^2| limited to ``max_relative_correction``);
-k is the regression coefficient of the log of the LPF force (floored at ``level_floor_n``)
-on a / v^2, with the prior a0 = ``gain_prior_curvature_std_per_m`` and k0 =
-``initial_gain_m``, so it needs no re-adapting when the speed or the surface changes, and
-the gate closes where |k a / v^2| > ``gate_relative`` (a share, right on ice as on dry).
-
-Signal path (:class:`SteeringSignals`): before the LPF the cross-axis share of the vertical
-acceleration is removed from the lateral one (``cross_axis_removal``, ``cross_axis.py``);
-after it an optional lead (``lead_response_hz``, ``linear_filters.lead_sos``) cancels the
-truck's roll/yaw response, by which the accelerometer lags the slip angle (a negative
-lag, which the causal search cannot reach); ``regression_cutoff_hz`` low-passes both
-regression signals further (steering lies below 1 Hz, and noise in the regressor biases
-the scale low).
-
-A positive lag means the acceleration leads the force. Negative lags need future
-acceleration samples: the output is then delayed by D = max(0, -lag_min) samples, and so
-is the returned good mask. Bad force samples are held at the last good value (and stay
-marked bad in the mask); bad acceleration samples are held inside the low-pass filter.
+Manoeuvre gate: where the correction |s · a| (or |k a / v²|) exceeds ``gate_force_n``
+(``gate_relative``), for ``gate_hold_s`` after and below ``gate_below_speed_mps``, the
+samples are returned as not good. Negative lags delay the output by −``lag_min`` samples.
+Why these choices: docs/design/friction_sensing.md.
 """
 
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from friction_sensing.butterworth import ButterworthConfig, ButterworthLowPass
-from friction_sensing.cross_axis import CrossAxisCanceller
 from friction_sensing.delay_line import DelayLine
-from friction_sensing.errors import ConfigError
 from friction_sensing.exponential_sums import ExponentialSum, forgetting_factor
-from friction_sensing.linear_filters import StreamingFilter, lead_sos
 from friction_sensing.sample_quality import LastGoodHold, as_batch, good_samples
-from friction_sensing.validation import (
-    require_below_nyquist,
-    require_choice,
-    require_int,
-    require_non_negative,
-    require_not_below,
-    require_number,
-    require_positive,
-    seconds_to_samples,
-)
-
-
-@dataclass(frozen=True)
-class SteeringCompensationConfig:
-    """Parameters of the steering compensation; durations in s."""
-
-    enabled: bool = True
-    lpf_order: int = 2
-    lpf_cutoff_hz: float = 4.0
-    lag_min_s: float = 0.0
-    lag_max_s: float = 0.25
-    lag_step_s: float = 0.01
-    delay_time_constant_s: float = 10.0
-    initial_scale_n_per_mps2: float = 0.0
-    scale_time_constant_s: float = 30.0
-    scale_prior_accel_std_mps2: float = 0.05
-    update_period_s: float = 0.02
-    gate_force_n: float = 130.0
-    gate_below_speed_mps: float = 12.0
-    gate_hold_s: float = 0.25
-    model: str = 'additive'
-    min_speed_mps: float = 2.0
-    initial_gain_m: float = 0.0
-    gain_prior_curvature_std_per_m: float = 0.001
-    regression_cutoff_hz: float = 0.0
-    level_floor_n: float = 50.0
-    max_relative_correction: float = 0.5
-    gate_relative: float = 0.1
-    lead_response_hz: float = 0.0
-    lead_damping: float = 0.7
-    lead_cutoff_hz: float = 3.0
-    cross_axis_removal: bool = False
-    cross_axis_low_hz: float = 5.0
-    cross_axis_high_hz: float = 30.0
-    cross_axis_time_constant_s: float = 60.0
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.enabled, bool):
-            raise ConfigError(f'steering.enabled must be a bool, got {self.enabled!r}')
-        require_int('steering.lpf_order', self.lpf_order, minimum=1)
-        require_positive('steering.lpf_cutoff_hz', self.lpf_cutoff_hz)
-        low = require_number('steering.lag_min_s', self.lag_min_s)
-        high = require_number('steering.lag_max_s', self.lag_max_s)
-        require_not_below('steering.lag_max_s', high, 'lag_min_s', low)
-        require_positive('steering.lag_step_s', self.lag_step_s)
-        require_positive('steering.delay_time_constant_s', self.delay_time_constant_s)
-        require_number('steering.initial_scale_n_per_mps2', self.initial_scale_n_per_mps2)
-        require_positive('steering.scale_time_constant_s', self.scale_time_constant_s)
-        require_non_negative(
-            'steering.scale_prior_accel_std_mps2', self.scale_prior_accel_std_mps2
-        )
-        require_positive('steering.update_period_s', self.update_period_s)
-        require_non_negative('steering.gate_force_n', self.gate_force_n)
-        require_non_negative('steering.gate_below_speed_mps', self.gate_below_speed_mps)
-        require_non_negative('steering.gate_hold_s', self.gate_hold_s)
-        require_choice('steering.model', self.model, MODELS)
-        require_positive('steering.min_speed_mps', self.min_speed_mps)
-        require_number('steering.initial_gain_m', self.initial_gain_m)
-        require_non_negative(
-            'steering.gain_prior_curvature_std_per_m', self.gain_prior_curvature_std_per_m
-        )
-        require_non_negative('steering.regression_cutoff_hz', self.regression_cutoff_hz)
-        require_positive('steering.level_floor_n', self.level_floor_n)
-        max_share = require_positive(
-            'steering.max_relative_correction', self.max_relative_correction
-        )
-        if max_share >= 1.0:
-            raise ConfigError(
-                f'steering.max_relative_correction = {max_share} must be below 1'
-            )
-        require_non_negative('steering.gate_relative', self.gate_relative)
-        require_non_negative('steering.lead_response_hz', self.lead_response_hz)
-        require_positive('steering.lead_damping', self.lead_damping)
-        require_positive('steering.lead_cutoff_hz', self.lead_cutoff_hz)
-        if not isinstance(self.cross_axis_removal, bool):
-            raise ConfigError(
-                f'steering.cross_axis_removal must be a bool, got {self.cross_axis_removal!r}'
-            )
-        low = require_positive('steering.cross_axis_low_hz', self.cross_axis_low_hz)
-        high = require_positive('steering.cross_axis_high_hz', self.cross_axis_high_hz)
-        if high <= low:
-            raise ConfigError(
-                f'steering.cross_axis_high_hz = {high} must be above cross_axis_low_hz = {low}'
-            )
-        require_positive(
-            'steering.cross_axis_time_constant_s', self.cross_axis_time_constant_s
-        )
-
-    def initial_scale(self) -> float:
-        """s0 of the additive model [N/(m/s^2)] or k0 of the relative one [m]."""
-        if self.model == 'relative':
-            return self.initial_gain_m
-        return self.initial_scale_n_per_mps2
-
-    def scale_prior_std(self) -> float:
-        """a0 of the ridge prior, in the units of the model's regressor."""
-        if self.model == 'relative':
-            return self.gain_prior_curvature_std_per_m
-        return self.scale_prior_accel_std_mps2
-
-    def lags_samples(self, sample_rate_hz: float) -> np.ndarray:
-        """Candidate lags in samples (rounded, duplicates removed, ascending)."""
-        step = max(1, round(self.lag_step_s * sample_rate_hz))
-        low = round(self.lag_min_s * sample_rate_hz)
-        high = round(self.lag_max_s * sample_rate_hz)
-        return np.unique(np.append(np.arange(low, high + 1, step), high))
-
-
-MODELS = ('additive', 'relative')
-"""``steering.model``: force minus s * a (section 2.2), or force / (1 + k * a / v^2)."""
+from friction_sensing.steering_config import SteeringCompensationConfig
+from friction_sensing.steering_signals import SteeringSignals
+from friction_sensing.validation import seconds_to_samples
 
 
 class SteeringOutput(NamedTuple):
@@ -193,100 +33,6 @@ class SteeringOutput(NamedTuple):
     good: np.ndarray
     lag_samples: np.ndarray
     scale: np.ndarray
-
-
-class Signals(NamedTuple):
-    """Per-sample signals of :class:`SteeringSignals`."""
-
-    correction: np.ndarray
-    """Acceleration (additive) or curvature a / v^2 (relative) that the scale multiplies."""
-    response: np.ndarray
-    """Regression target: LPF force (additive) or its log (relative)."""
-    regressor: np.ndarray
-    """``correction`` through the regression LPF (or itself)."""
-
-
-class SteeringSignals:
-    """The signal path of the compensation: cross-axis removal, LPF, lead, / v^2 and the
-    regression LPF (module docstring); the cross-axis estimate updates every `period`."""
-
-    def __init__(self, config: SteeringCompensationConfig, sample_rate_hz: float,
-                 period: int) -> None:
-        self._config = config
-        lpf = ButterworthConfig(order=config.lpf_order, cutoff_hz=config.lpf_cutoff_hz)
-        self._force_lpf = ButterworthLowPass(lpf, sample_rate_hz)
-        self._accel_lpf = ButterworthLowPass(lpf, sample_rate_hz)
-        self._lead = None
-        if config.lead_response_hz > 0.0:
-            require_below_nyquist('steering.lead_cutoff_hz', config.lead_cutoff_hz,
-                                  sample_rate_hz)
-            self._lead = StreamingFilter.from_sos(lead_sos(
-                config.lead_response_hz, config.lead_damping, config.lead_cutoff_hz,
-                sample_rate_hz,
-            ))
-        self._lead_started = False
-        self._regression_lpf = None
-        if config.regression_cutoff_hz > 0.0:
-            regression = ButterworthConfig(order=2, cutoff_hz=config.regression_cutoff_hz)
-            self._regression_lpf = (
-                ButterworthLowPass(regression, sample_rate_hz),
-                ButterworthLowPass(regression, sample_rate_hz),
-            )
-        self._speed_hold = LastGoodHold(config.min_speed_mps)
-        self._cross_axis = None
-        if config.cross_axis_removal:
-            require_below_nyquist('steering.cross_axis_high_hz', config.cross_axis_high_hz,
-                                  sample_rate_hz)
-            self._cross_axis = CrossAxisCanceller(
-                config.cross_axis_low_hz, config.cross_axis_high_hz,
-                config.cross_axis_time_constant_s, period, sample_rate_hz,
-            )
-
-    def process(
-        self,
-        force: np.ndarray,
-        lateral_accel: np.ndarray,
-        vertical_accel: np.ndarray | None,
-        speed_mps: np.ndarray | None,
-        force_good: np.ndarray,
-        accel_good: np.ndarray | None,
-        vertical_good: np.ndarray | None,
-    ) -> Signals:
-        """Signals of one batch; `force_good` marks the usable force samples."""
-        config = self._config
-        n = force.shape[0]
-        if self._cross_axis is not None:
-            if vertical_accel is None:
-                raise ValueError('steering.cross_axis_removal needs vertical_accel')
-            vertical_accel = as_batch('vertical_accel', vertical_accel, n)
-            accel_good = good_samples(lateral_accel, accel_good)
-            lateral_accel, _ = self._cross_axis.process(
-                lateral_accel, vertical_accel, accel_good,
-                good_samples(vertical_accel, vertical_good),
-            )
-        response = self._force_lpf.process(force, force_good)
-        correction = self._lead_filter(self._accel_lpf.process(lateral_accel, accel_good))
-        if config.model == 'relative':
-            if speed_mps is None:
-                raise ValueError('the relative steering model needs speed_mps')
-            speed = as_batch('speed_mps', speed_mps, n)
-            speed = self._speed_hold.process(speed, np.isfinite(speed))
-            correction = correction / np.maximum(speed, config.min_speed_mps) ** 2
-            response = np.log(np.maximum(np.abs(response), config.level_floor_n))
-        regressor = correction
-        if self._regression_lpf is not None:
-            response = self._regression_lpf[0].process(response)
-            regressor = self._regression_lpf[1].process(correction)
-        return Signals(correction, response, regressor)
-
-    def _lead_filter(self, accel: np.ndarray) -> np.ndarray:
-        """The vehicle-response lead on the LPF acceleration, if configured."""
-        if self._lead is None or accel.shape[0] == 0:
-            return accel
-        if not self._lead_started:
-            self._lead.hold_steady(accel[:1])
-            self._lead_started = True
-        return self._lead.process(accel[None, :])[0]
 
 
 class SteeringCompensator:
