@@ -1,40 +1,14 @@
 """Streaming physical simulator of the friction wheel, its load cell and accelerometers.
 
-Signal chain per sample (report chapter 1–2; parameters in :class:`WheelParameters` and
-the package README):
-
-1. Road roughness (§1.3.2): an ISO 8608 profile with G_d(n) = G_d(n0) (n/n0)^-2 has a
-   white vertical road *velocity* in time of one-sided PSD 4 pi^2 G_d(n0) n0^2 v, so the
-   excitation variance rises with speed (§2.3.2). Its amplitude is modulated by rough
-   and smooth patches fixed along the road, plus discrete bumps (road slope x speed).
-2. Wheel vertical dynamics: a lightly damped mass on the tyre spring, pushed down by the
-   constant-pressure pneumatic dashpot (no stiffness: the low-impedance node of §1.3.2),
-   resonating at ~15 Hz, so the force noise sits at 10–20 Hz (Fig. 1.4).
-3. Normal force F_N = F_N0 + tyre force + truck-body term, never below zero (contact
-   loss when the wheel bounces). The dashpot holds a constant pressure and has no
-   stiffness (section 1.2.2), so the slow (< 1 Hz) heave z_b of the truck body at the
-   arm pivot reaches the tyre only through the dashpot's velocity damping and the arm's
-   inertia: F_body = -(c dz_b/dt + m_arm d2z_b/dt2), a few per cent of F_N0. The
-   large slow oscillations of the mean (Fig. 1.3, 1.6) come from the loosening of the
-   contact as the wheel's vibration waxes and wanes over rough and smooth stretches
-   (item 1), with the variance in opposite phase (eq. 1.5-1.7).
-4. Lateral force at the ~5 deg slip angle, eq. 1.1: the sliding limit mu g(F_N) (g: mildly
-   concave load sensitivity, g(F_N0) = F_N0) follows the load at once, but the lateral
-   tyre deflection rebuilds over the relaxation length after an unloading, so
-   F_lat = min(limit, relaxed(limit)), and after a contact loss the grip recovers over
-   ``contact_recovery_length_m``. This gives the negatively skewed force whose mean falls
-   as its variance rises (§1.3.2).
-5. Steering (§2.2): the path curvature kappa changes the wheel's slip angle by
-   lever * kappa (kinematic); the lateral accelerometer sees v^2 kappa through the truck
-   body's yaw/roll response, so it lags the force. Accelerating/braking changes speed
-   only (§2.3.1).
-6. Sensors: vertical acceleration of the wheel centre (inversely correlated with the
-   force noise as in Fig. 1.8, see ``VERTICAL_ACCEL_SIGN``) through the MEMS bandwidth,
-   plus high-frequency structural vibration and noise; load-cell noise on the force.
-
-Every random stream has its own generator, filters carry their state (lfilter zi) and
-speed-dependent coefficients change only on absolute sample blocks, so consecutive
-``next_batch`` calls give exactly the signal of one big call, for any split.
+Per sample (report chapters 1–2; the physics, item by item, in the package README and
+the parameters in :class:`WheelParameters`): ISO 8608 road roughness and bumps (§1.3.2,
+§2.3.2), the wheel's vertical dynamics on the tyre under the constant-pressure dashpot
+(Fig. 1.4), the normal force with contact loss and the truck body's heave, the lateral
+force at the 5° slip angle (eq. 1.1) with its relaxation and contact recovery, steering
+(§2.2), acceleration and braking (§2.3.1), and the sensors (Fig. 1.8 sign convention,
+``VERTICAL_ACCEL_SIGN``). Every random stream has its own generator and every filter
+carries its state, so consecutive ``next_batch`` calls give exactly the signal of one big
+call, for any split.
 """
 
 from __future__ import annotations

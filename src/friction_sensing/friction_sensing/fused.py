@@ -1,25 +1,15 @@
-"""Fused filter: Hann mean plus the biased-QMF variance term with a speed-aware bias.
+"""Fused filter (the default): the Hann mean of §1.4.2 plus the biased-QMF variance term of
+eq. 1.5 with a bias proportional to the level and to the speed.
 
-The biased QMF (eq. 1.5) is y = sqrt(sigma^2 + (mu + K)^2) - K, to first order in the
-window variance y = mu + sigma^2 / (2 (mu + K)): the variance of the force, which rises
-as its mean falls (section 1.3.2), is added back to the window mean. This filter fuses
-the Hann-weighted mean of section 1.4.2 with that variance term, using a bias that is
-proportional to the level and to the speed, K = mu (v / (2 gamma v_ref) - 1):
+To first order eq. 1.5 is y = mu + sigma^2 / (2 (mu + K)); with K = mu (v / (2 gamma v_ref)
+- 1) it becomes
 
     y = mu + gamma * (v_ref / max(v, v_min)) * max(sigma^2 - sigma_n^2, 0) / mu
 
-with mu, sigma^2 the Hann-weighted window mean and variance of the force, v the speed,
-sigma_n^2 the load-cell noise variance (which carries no friction information); the
-term is limited to ``max_correction`` times the mean (no correction where mu <= 0). Why the
-two factors: the force lost to the wheel's bouncing is a fixed share of mu F_N whatever
-mu is (the whole force scales with mu, eq. 1.1), so the correction must scale with the
-level, which a constant K of eq. 1.4 does not; and the lateral force rebuilds over the
-tire's relaxation length after every unloading, so the lost share per unit of normal
-force variation falls as the time to cross that length, 1/v, falls. ``gamma`` is the
-measurement system's constant (the role K plays in eq. 1.4); ``variance_gain = 0`` gives
-the Hann mean. The output reacts like the Hann mean (delay about half the window).
-
-Bad force samples get zero weight in the window; bad speeds are held by the caller.
+with mu, sigma^2 the Hann-weighted window mean and variance, sigma_n^2 the load-cell noise
+variance, the term limited to ``max_correction`` times the mean (none where mu <= 0).
+``gamma`` (``variance_gain``) plays the role of K in eq. 1.4; 0 gives the Hann mean. Why
+the two factors: the package README (EstimationStage). Bad force samples get zero weight.
 """
 
 from dataclasses import dataclass

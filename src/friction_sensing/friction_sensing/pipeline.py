@@ -1,30 +1,14 @@
 """The friction pipeline: steering compensation -> force filter -> mu -> change detector.
 
-Sections 1.4 and 2.2 of the report. Inputs per sample: lateral force [N] (positive,
-F_lat = mu F_N, eq. 1.1), lateral and vertical acceleration [m/s^2], speed [m/s] and
-integer quality flags (the ``friction_msgs/WheelSamples`` FLAG_* bits).
-
-The pipeline is split into the three stages that the three ROS nodes run:
-
-- ``SteeringStage`` (steering_compensation_node, section 2.2): lateral force and lateral
-  acceleration -> compensated force, flags | FLAG_UNCOMPENSATED;
-- ``EstimationStage`` (filter_node, section 1.4, eq. 1.1-1.11): compensated force,
-  vertical acceleration, speed -> filtered force, published (smoothed) mu, its standard
-  error, validity and the speed;
-- ``DetectionStage`` (change_detector_node, section 1.4.5, eq. 1.12-1.13): the filtered
-  mu = filtered force / F_N (eq. 1.1, not the smoothed mu), validity, standard error,
-  speed -> low-friction decision, test statistic and decision-change events.
-
+Report §1.4 and §2.2, in the three stages the three nodes run: ``SteeringStage``
+(steering_compensation_node, §2.2), ``EstimationStage`` (filter_node, §1.4, eq. 1.1–1.10:
+filtered force, published mu, its standard error, validity, speed) and ``DetectionStage``
+(change_detector_node, eq. 1.12–1.13, on the filtered mu = filtered force / F_N).
 ``FrictionPipeline`` is exactly these three in sequence, so an offline run equals the
-node graph by construction. Every stage keeps its state between batches, so any split of
-the stream into batches gives the same output.
-
-Flags: a sample's *force* is bad when ``flags & BAD_SAMPLE_FLAGS`` (saturated, non-finite
-or not steering-compensated); its *accelerations and speed* are bad when
-``flags & BAD_CHANNEL_FLAGS`` (saturated or non-finite; FLAG_UNCOMPENSATED concerns only
-the force). FLAG_DROPOUT_BEFORE and FLAG_TIME_NOT_INCREASING are informational: the
-sample itself is good. Non-finite and saturated (|x| > ``MAX_ABS_VALUE``) values are bad
-whatever the flags say.
+node graph by construction; every stage keeps its state, so any batch split gives the
+same output. Flags: a sample's force is bad when ``flags & BAD_SAMPLE_FLAGS``, its
+accelerations and speed when ``flags & BAD_CHANNEL_FLAGS``; non-finite or saturated
+(|x| > ``MAX_ABS_VALUE``) values are bad whatever the flags say.
 """
 
 from collections.abc import Callable

@@ -1,6 +1,7 @@
 """Regression tests on short simulated runs (daq_driver simulator) with the defaults of
 config/friction.yaml. Margins are stated against the values measured when the defaults
-were chosen (bench/friction_benchmark.py; README.md has the full tables)."""
+were chosen (bench/friction_benchmark.py; docs/design/friction_sensing.md has the full
+tables)."""
 
 from dataclasses import replace
 from pathlib import Path
