@@ -158,10 +158,10 @@ def graph(tmp_path_factory: pytest.TempPathFactory) -> Observed:
             expected = set(table) - NOT_PUBLISHED_BY_DEFAULT
             wait_until(lambda: all(probe.node.get_publishers_info_by_topic(topic)
                                    for topic in expected), 30)
-            # every node reports: the graph is up; the DAQ streams its 37 s scenario
+            # every timed topic has delivered: the window starts (the DAQ streams its 37 s
+            # scenario, so the window lies within it)
             assert probe.wait_for(lambda: all(probe.messages(topic) for topic in timed), 30), \
                 [topic for topic in timed if not probe.messages(topic)]
-            time.sleep(1.0)  # the first second: discovery still settling
             start_s = time.monotonic()
             wait_until(lambda: time.monotonic() - start_s >= RATE_WINDOW_S, RATE_WINDOW_S + 5)
             end_s = time.monotonic()
