@@ -117,10 +117,11 @@ RELAY_WATCHDOG_S = 2.0
 time: its default 1 s would trip whenever the replay pauses (the player waiting for the
 slowest node, a busy machine), so it gets its largest allowed value."""
 
-CONTROLLER_HEARTBEAT_S = 0.05
-"""controller_node's heartbeat_period_s here: an ON's lease ends 0.5 s of data time after
-the newest estimate, which the clock may lead by up to MAX_LAG_S, so the lease is renewed
-more often than at the default 0.2 s."""
+CONTROLLER_INPUT_AGE_S = 1.0
+"""controller_node's estimate_timeout_s and decision_timeout_s here (their largest allowed
+value; default 0.5 s): an ON's lease ends that long after the newest estimate, which the
+clock leads by up to MAX_LAG_S, and a command reaches the relay a little later in data
+time while the replay runs faster than real time."""
 
 RATE_FACTOR = 0.0
 """As fast as the subscribers take the messages."""
@@ -189,15 +190,16 @@ def bag_summary(path: Path) -> tuple[dict[str, int], int]:
 
 def node_args(name: str, overrides: Mapping[str, Mapping[str, object]]) -> list[str]:
     """The ROS arguments of a graph node on the bag's time: lossless friction nodes, a
-    relay watchdog that tolerates a paused replay, a controller heartbeat that renews
-    leases faster than the clock's lead eats them, then `overrides[name]`."""
+    relay watchdog that tolerates a paused replay, controller leases longer than the
+    clock's lead over the estimates, then `overrides[name]`."""
     args = ['--ros-args', '-p', 'use_sim_time:=true']
     if name in FRICTION_NODES:
         args += ['-p', 'reliable:=true']
     if name == 'relay_node':
         args += ['-p', f'watchdog_s:={RELAY_WATCHDOG_S}']
     if name == 'controller_node':
-        args += ['-p', f'heartbeat_period_s:={CONTROLLER_HEARTBEAT_S}']
+        args += ['-p', f'estimate_timeout_s:={CONTROLLER_INPUT_AGE_S}',
+                 '-p', f'decision_timeout_s:={CONTROLLER_INPUT_AGE_S}']
     for key, value in overrides.get(name, {}).items():
         args += ['-p', f'{key}:={value}']
     return args

@@ -5,9 +5,9 @@ counts:
   /roadwatch/pavement_temperature: 150
   /friction/estimate: 3000
   /friction/surface_event: 0
-  /applicator/command: 391
-  /applicator/state: 1173
-  /diagnostics (controller_node): 78
+  /applicator/command: 1543
+  /applicator/state: 785
+  /diagnostics (controller_node): 77
 decisions: []
 mu_segments:
 - from_s: 0.0
@@ -19,6 +19,10 @@ relay_edges: []
 relay_ended_off: true
 alerts:
 - reason: friction_invalid
+  from_s: 1.0
+  to_s: 1.0
+  reports: 1
+- reason: friction_invalid
   from_s: 76.0
-  to_s: 78.0
-  reports: 3
+  to_s: 77.0
+  reports: 2

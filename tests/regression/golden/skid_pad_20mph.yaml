@@ -5,9 +5,9 @@ counts:
   /roadwatch/pavement_temperature: 112
   /friction/estimate: 2238
   /friction/surface_event: 1
-  /applicator/command: 297
-  /applicator/state: 889
-  /diagnostics (controller_node): 59
+  /applicator/command: 1172
+  /applicator/state: 601
+  /diagnostics (controller_node): 58
 decisions:
 - sequence: 15220
   time_s: 38.05
@@ -32,19 +32,27 @@ applicator_edges:
 - apply: true
   time_s: 38.5
   reason: apply
-  late: false
+  late: true
 - apply: false
-  time_s: 57.1
+  time_s: 56.4
   reason: friction_invalid
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 38.4
+  time_s: 38.5
 - applicator_on: false
-  time_s: 57.0
+  time_s: 39.1
+- applicator_on: true
+  time_s: 39.1
+- applicator_on: false
+  time_s: 56.4
 relay_ended_off: true
 alerts:
 - reason: friction_invalid
+  from_s: 1.0
+  to_s: 1.0
+  reports: 1
+- reason: friction_invalid
   from_s: 57.0
-  to_s: 59.0
-  reports: 3
+  to_s: 58.0
+  reports: 2

@@ -5,8 +5,8 @@ counts:
   /roadwatch/pavement_temperature: 45
   /friction/estimate: 895
   /friction/surface_event: 1
-  /applicator/command: 129
-  /applicator/state: 343
+  /applicator/command: 502
+  /applicator/state: 262
   /diagnostics (controller_node): 25
 decisions:
 - sequence: 6022
@@ -30,20 +30,24 @@ mu_segments:
   mu_mean: 0.172
 applicator_edges:
 - apply: true
-  time_s: 15.3
+  time_s: 15.55
   reason: apply
   late: true
 - apply: false
-  time_s: 23.15
+  time_s: 22.9
   reason: friction_invalid
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 15.4
+  time_s: 15.65
 - applicator_on: false
-  time_s: 23.05
+  time_s: 22.9
 relay_ended_off: true
 alerts:
+- reason: friction_invalid
+  from_s: 1.0
+  to_s: 1.0
+  reports: 1
 - reason: friction_invalid
   from_s: 23.0
   to_s: 25.0
