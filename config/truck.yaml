@@ -41,6 +41,7 @@ roadwatch_node:
     port: /dev/ttyUSB0
     baudrate: 9600
     stale_timeout_s: 3.0
+    pavement_on_below_f: 15.0     # = controller_node's: frames must agree to cross it
 
 controller_node:
   ros__parameters:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import itertools
 import math
+import random
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from graph_runner import latest_status
@@ -10,6 +12,8 @@ import pytest
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Temperature
 
+from roadwatch_driver.faults import checksum_passing_flips
+from roadwatch_driver.frame import FrameDecoder, Reading, encode
 from roadwatch_driver.simulator import RoadWatchSimulator
 from snowplow_runtime.units import fahrenheit_to_celsius
 
@@ -56,6 +60,12 @@ def reads(probe: TopicProbe, celsius: float) -> bool:
     return value is not None and abs(value - celsius) <= 0.5 * 0.1 * 5 / 9 + 1e-9
 
 
+def since_first_reading(probe: TopicProbe, topic: str) -> list[float]:
+    """Temperatures on `topic` from the first reading on (NaN before it: none accepted yet)."""
+    values = [m.temperature for m in probe.messages(topic)]
+    return list(itertools.dropwhile(math.isnan, values))
+
+
 def test_publishes_the_temperatures_sent_in_celsius(probe, tmp_path):
     link = str(tmp_path / 'roadwatch')
     with RoadWatchSimulator(air_temperature_c=fahrenheit_to_celsius(20.0),
@@ -63,13 +73,13 @@ def test_publishes_the_temperatures_sent_in_celsius(probe, tmp_path):
                             rate_hz=10.0, link_path=link):
         proc = driver(link)
         try:
-            assert probe.wait_for(lambda: len(probe.messages(PAVEMENT)) >= 5, 30)
+            assert probe.wait_for(lambda: len(since_first_reading(probe, PAVEMENT)) >= 5, 30)
         finally:
             code, out = interrupt(proc)
     assert code == 0, out
     # 10.0 °F and 20.0 °F are exact in the 0.1 °F frame encoding
-    assert {m.temperature for m in probe.messages(PAVEMENT)} == {fahrenheit_to_celsius(10.0)}
-    assert {m.temperature for m in probe.messages(AIR)} == {fahrenheit_to_celsius(20.0)}
+    assert set(since_first_reading(probe, PAVEMENT)) == {fahrenheit_to_celsius(10.0)}
+    assert set(since_first_reading(probe, AIR)) == {fahrenheit_to_celsius(20.0)}
     assert probe.messages(PAVEMENT)[0].header.frame_id == 'roadwatch'
 
 
@@ -86,7 +96,7 @@ def test_corrupt_frames_are_counted_and_never_published(probe, tmp_path):
         finally:
             code, out = interrupt(proc)
     assert code == 0, out
-    assert {m.temperature for m in probe.messages(PAVEMENT)} == {sent}
+    assert set(since_first_reading(probe, PAVEMENT)) == {sent}
     assert status(probe).level == DiagnosticStatus.WARN
 
 
@@ -127,3 +137,72 @@ def test_a_missing_port_is_reported_and_retried_without_a_traceback(probe, tmp_p
         code, out = interrupt(proc)
     assert code == 0, out
     assert 'does not exist' in out and 'Traceback' not in out
+
+
+LINE_F = 15.0         # pavement_on_below_f
+TOLERANCE_F = 0.5     # tolerance_f (the node's defaults)
+
+
+def decoded(frame: bytes) -> Reading | None:
+    readings = FrameDecoder().feed(frame, 0.0)
+    return readings[0] if readings else None
+
+
+def distinguishable_flips(frame: bytes) -> list[bytes]:
+    """The double-bit corruptions of `frame` that pass the checksum and the decoder and move
+    a temperature by more than the tolerance or the pavement across the line (the others
+    are a change of at most 0.4 degF, within the sensor's noise)."""
+    sent = decoded(frame)
+    result = []
+    for corrupted in checksum_passing_flips(frame):
+        bad = decoded(corrupted)
+        if bad is None:
+            continue
+        moved = max(abs(bad.air_temperature_c - sent.air_temperature_c),
+                    abs(bad.pavement_temperature_c - sent.pavement_temperature_c)) * 9 / 5
+        line_c = fahrenheit_to_celsius(LINE_F)
+        crossed = (bad.pavement_temperature_c < line_c) != (sent.pavement_temperature_c < line_c)
+        if moved > TOLERANCE_F + 0.05 or crossed:
+            result.append(corrupted)
+    return result
+
+
+def test_frames_that_pass_the_checksum_but_were_never_sent_are_not_published(probe, tmp_path):
+    """Every fourth frame carries the same bit flipped in two characters; none of their
+    values is published, the sensor's are: at 89.6/77.7 degF (as seen in the field), after
+    a step to 15.2 degF, and across the 15 degF line to 14.6 degF."""
+    rng = random.Random(5)
+    cycle = itertools.cycle([False, False, False, True])
+
+    def every_fourth(frame: bytes, _rng: random.Random) -> bytes:
+        return rng.choice(distinguishable_flips(frame)) if next(cycle) else frame
+
+    link = str(tmp_path / 'roadwatch')
+    steps_f = [(77.7, 89.6), (20.0, 15.2), (20.0, 14.6)]
+    sent = {decoded(encode(fahrenheit_to_celsius(air), fahrenheit_to_celsius(pavement)))
+            for air, pavement in steps_f}
+    with RoadWatchSimulator(air_temperature_c=fahrenheit_to_celsius(77.7),
+                            pavement_temperature_c=fahrenheit_to_celsius(89.6),
+                            rate_hz=20.0, corrupt_ratio=1.0, corrupt=every_fourth,
+                            link_path=link) as sim:
+        proc = driver(link)
+        try:
+            for air_f, pavement_f in steps_f:
+                sim.set_temperatures(fahrenheit_to_celsius(air_f),
+                                     fahrenheit_to_celsius(pavement_f))
+                target = decoded(encode(*sim.temperatures_c)).pavement_temperature_c
+                assert probe.wait_for(lambda t=target: sum(
+                    m.temperature == t for m in probe.messages(PAVEMENT)) >= 10, 20), pavement_f
+            counts = probe.wait_for(
+                lambda: (s := status(probe)) is not None
+                and int(values(s).get('readings_implausible_rate', 0)) >= 10
+                and int(values(s).get('readings_unconfirmed_crossing', 0)) >= 1, 20)
+            assert counts, status(probe)
+        finally:
+            code, out = interrupt(proc)
+    assert code == 0, out
+    published = since_first_reading(probe, PAVEMENT)
+    assert set(published) <= {r.pavement_temperature_c for r in sent}
+    assert set(since_first_reading(probe, AIR)) <= {r.air_temperature_c for r in sent}
+    assert len(published) >= 30
+    assert int(values(status(probe))['frames_ok']) > len(published)

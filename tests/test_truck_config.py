@@ -49,6 +49,19 @@ def test_the_graph_is_the_readme_node_table_and_the_truck_file():
     assert set(truck_sections()) == {name for _, name in GRAPH}
 
 
+def test_the_driver_confirms_crossings_of_the_controllers_line():
+    """roadwatch_node's pavement_on_below_f is controller_node's, in the truck file and in
+    the packages' defaults."""
+    assert (truck_sections()['roadwatch_node']['pavement_on_below_f']
+            == truck_sections()['controller_node']['pavement_on_below_f'])
+    def default(package: str, file: str, node: str) -> float:
+        path = WORKSPACE / 'src' / package / 'config' / file
+        return yaml.safe_load(path.read_text())[node]['ros__parameters']['pavement_on_below_f']
+
+    assert (default('roadwatch_driver', 'roadwatch.yaml', 'roadwatch_node')
+            == default('applicator_control', 'controller.yaml', 'controller_node'))
+
+
 def test_the_launch_file_starts_the_graph_with_the_truck_file():
     pytest.importorskip('launch_ros', reason='launch is part of a full Jazzy install')
     import runpy

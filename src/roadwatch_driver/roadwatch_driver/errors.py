@@ -5,16 +5,8 @@ class RoadWatchError(Exception):
     """Base class of every error raised by this package."""
 
 
-class UnitError(RoadWatchError, ValueError):
-    """An unknown unit name was given."""
-
-
-class LayoutError(RoadWatchError, ValueError):
-    """A frame layout (dict, YAML or ROS parameters) is invalid."""
-
-
 class EncodeError(RoadWatchError, ValueError):
-    """A value cannot be represented in the frame layout's hex digits."""
+    """A value cannot be represented in the frame's hex digits."""
 
 
 class ConfigError(RoadWatchError, ValueError):

@@ -1,12 +1,12 @@
 """RoadWatch air and pavement temperature driver node (report §3.1).
 
-Reads the sensor's hex frames over RS-232 (pyserial), decodes them with the table-driven
-decoder (layout from the `layout.*` parameters) and publishes both temperatures as
-`sensor_msgs/Temperature` in °C. A reading older than `stale_timeout_s` is invalid: the
-node then publishes NaN temperatures once per diagnostics period, so a consumer cannot
-mistake the last good value for a current one. Bad frames, silence and port loss are
-counted in `/diagnostics` (a warning while frames were rejected in the last
-`rejected_window_s`); a vanished port (USB unplugged) is re-opened with backoff.
+Reads the sensor's hex frames over RS-232 (pyserial), decodes them and publishes the
+readings the plausibility filter accepts as `sensor_msgs/Temperature` in °C: a bounded rate
+of change, and agreement of consecutive frames before the pavement crosses the
+spot-treatment line (report §3.2) or on start-up. With no accepted reading for
+`stale_timeout_s`, NaN is published once per diagnostics period. Bad frames, rejected
+readings (by reason), silence and port loss are counted on /diagnostics; a vanished port
+is re-opened with backoff.
 """
 
 from __future__ import annotations
@@ -15,20 +15,35 @@ from dataclasses import asdict
 import math
 import time
 
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Temperature
 
 from roadwatch_driver.errors import RoadWatchError, SerialLinkError
-from roadwatch_driver.frame_decoder import FrameDecoder, Reading
-from roadwatch_driver.frame_layout import DEFAULT_LAYOUT, FrameLayout
+from roadwatch_driver.frame import FrameDecoder
+from roadwatch_driver.plausibility import PlausibilityConfig, PlausibilityFilter
 from roadwatch_driver.serial_link import SerialLink, SerialLinkConfig
 from roadwatch_driver.staleness import FreshnessTracker, RecentGrowth
 from snowplow_runtime.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
 from snowplow_runtime.node_main import run_node
+from snowplow_runtime.units import fahrenheit_to_celsius
 
-LAYOUT_PREFIX = 'layout'
+PLAUSIBILITY_PARAMETERS = {
+    # name: (default, description, range)
+    'pavement_on_below_f': (15.0, 'degF; spot-treatment line (report §3.2): crossing it '
+                                  'either way needs confirm_frames agreeing frames',
+                            (-60.0, 60.0)),
+    'max_rate_f_per_min': (10.0, 'degF/min; fastest plausible change of either temperature',
+                           (1.0, 60.0)),
+    'tolerance_f': (0.5, 'degF; change allowed between two frames on top of the rate '
+                         '(resolution and sensor noise)', (0.1, 5.0)),
+    'confirm_frames': (3, 'consecutive agreeing frames that confirm a reading on start-up, '
+                          'across the line or beyond the rate', (2, 20)),
+}
+"""Read-only parameters of the plausibility filter."""
+CELSIUS_PER_FAHRENHEIT_DEGREE = 5.0 / 9.0
 
 
 class RoadWatchNode(Node):
@@ -50,22 +65,30 @@ class RoadWatchNode(Node):
             description='s; /diagnostics warns while a frame was rejected this recently',
             read_only=True))
         self.declare_parameter('frame_id', 'roadwatch', read_only)
-        for name, value in DEFAULT_LAYOUT.to_parameters().items():
-            self.declare_parameter(f'{LAYOUT_PREFIX}.{name}', value, read_only)
+        for name, (default, description, (low, high)) in PLAUSIBILITY_PARAMETERS.items():
+            ranges = ({'integer_range': [IntegerRange(from_value=low, to_value=high, step=1)]}
+                      if isinstance(default, int) else
+                      {'floating_point_range': [FloatingPointRange(from_value=low,
+                                                                   to_value=high)]})
+            self.declare_parameter(name, default, ParameterDescriptor(
+                description=description, read_only=True, **ranges))
 
-        layout_params = self.get_parameters_by_prefix(LAYOUT_PREFIX)
-        self._layout = FrameLayout.from_parameters(
-            {name: p.value for name, p in layout_params.items()})
         self._port = self.get_parameter('port').value
         link_config = SerialLinkConfig(
             port=self._port, baudrate=self.get_parameter('baudrate').value,
             read_timeout_s=0.0)  # never block the executor: the timer polls
         self._link = SerialLink(link_config)
-        self._decoder = FrameDecoder(self._layout)
+        self._decoder = FrameDecoder()
         self._freshness = FreshnessTracker(self.get_parameter('stale_timeout_s').value)
+        value = {name: self.get_parameter(name).value for name in PLAUSIBILITY_PARAMETERS}
+        self._plausibility = PlausibilityFilter(PlausibilityConfig(
+            max_rate_c_per_s=value['max_rate_f_per_min'] * CELSIUS_PER_FAHRENHEIT_DEGREE / 60,
+            tolerance_c=value['tolerance_f'] * CELSIUS_PER_FAHRENHEIT_DEGREE,
+            confirm_frames=value['confirm_frames'],
+            line_c=fahrenheit_to_celsius(value['pavement_on_below_f']),
+            max_gap_s=self._freshness.timeout_s))
         self._rejected = RecentGrowth(self.get_parameter('rejected_window_s').value)
         self._frame_id = self.get_parameter('frame_id').value
-        self._last: Reading | None = None
         self._started = time.monotonic()
         self._reported_error: str | None = None
 
@@ -93,9 +116,9 @@ class RoadWatchNode(Node):
         if not data:
             return
         for reading in self._decoder.feed(data, time.monotonic()):
-            self._freshness.update(reading.receive_time_s)
-            self._last = reading
-            self._publish(reading.air_temperature_c, reading.pavement_temperature_c)
+            if self._plausibility.update(reading) is not None:
+                self._freshness.update(reading.receive_time_s)
+                self._publish(reading.air_temperature_c, reading.pavement_temperature_c)
 
     def _publish(self, air_c: float, pavement_c: float) -> None:
         stamp = self.get_clock().now().to_msg()
@@ -111,12 +134,16 @@ class RoadWatchNode(Node):
         if not fresh:
             self._publish(math.nan, math.nan)  # the last reading is no longer valid
         silence = self._freshness.silence_s(now)
-        rejected = self._rejected.update(now, self._decoder.counters.frames_rejected)
+        plausibility = self._plausibility
+        rejected = self._rejected.update(
+            now, self._decoder.counters.frames_rejected + plausibility.counters.rejected)
         if not self._link.connected:
             level, message = ERROR, self._link.last_error or 'port closed'
         elif not fresh:
             since = silence if math.isfinite(silence) else now - self._started
-            level, message = ERROR, f'no valid frame for {since:.1f} s'
+            level, message = ERROR, f'no accepted reading for {since:.1f} s'
+            if plausibility.pending:
+                message += f' ({plausibility.pending} awaiting confirmation)'
         elif rejected:
             level = WARN
             message = (f'receiving, {rejected} frame(s) rejected in the last '
@@ -125,10 +152,14 @@ class RoadWatchNode(Node):
             level, message = OK, 'receiving'
         values = {**asdict(self._decoder.counters), **asdict(self._link.counters),
                   'frames_rejected': self._decoder.counters.frames_rejected,
+                  **{f'readings_{key}': value
+                     for key, value in asdict(plausibility.counters).items()},
+                  'readings_rejected': plausibility.counters.rejected,
+                  'readings_awaiting_confirmation': plausibility.pending,
                   'silence_s': f'{silence:.3f}', 'reading_valid': fresh}
-        if self._last is not None:
-            values['air_temperature_c'] = f'{self._last.air_temperature_c:.2f}'
-            values['pavement_temperature_c'] = f'{self._last.pavement_temperature_c:.2f}'
+        if (last := plausibility.accepted) is not None:
+            values['air_temperature_c'] = f'{last.air_temperature_c:.2f}'
+            values['pavement_temperature_c'] = f'{last.pavement_temperature_c:.2f}'
         self._diagnostics.publish(self._diagnostics.status(
             'RoadWatch temperature sensor', level, message, self._port, values))
 
@@ -142,7 +173,8 @@ class RoadWatchNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    run_node(RoadWatchNode, 'roadwatch_node', (RoadWatchError,), args)
+    run_node(RoadWatchNode, 'roadwatch_node',
+             (RoadWatchError, InvalidParameterValueException), args)
 
 
 if __name__ == '__main__':

@@ -1,17 +1,17 @@
 """RoadWatch sensor simulator on a pseudo-terminal (report §3.1).
 
-``RoadWatchSimulator`` opens a pty pair in raw mode and writes frames of a
-``FrameLayout`` to the master side at ``rate_hz``; the driver opens the slave side (or a
-stable symlink to it) with pyserial exactly as it would open the real RS-232 port.
-Temperatures can be changed while running, frames can be corrupted at random, the
-sensor can fall silent, and ``vanish``/``reappear`` simulate the port disappearing
+``RoadWatchSimulator`` opens a pty pair in raw mode and writes RoadWatch frames to the
+master side at ``rate_hz``; the driver opens the slave side (or a stable symlink to it)
+with pyserial exactly as it would open the real RS-232 port. Temperatures can be changed
+while running, a share of the frames can be corrupted (``corrupt``), the sensor can fall
+silent, and ``vanish``/``reappear`` simulate the port disappearing
 (symlink removed, pty closed) and coming back on a new pty.
 
 Run ``python -m roadwatch_driver.simulator --link /tmp/roadwatch`` for the CLI.
 """
 
 import argparse
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 import math
 import os
@@ -26,8 +26,8 @@ from typing import Self
 from snowplow_runtime.units import fahrenheit_to_celsius
 
 from .errors import ConfigError, RoadWatchError, SimulatorError
-from .frame_encoder import corrupt_frame, encode_temperatures
-from .frame_layout import DEFAULT_LAYOUT, FrameLayout
+from .faults import corrupt_frame
+from .frame import encode
 
 DEFAULT_RATE_HZ = 2.0
 DEFAULT_AIR_TEMPERATURE_F = 20.0
@@ -48,21 +48,21 @@ class SimulatorCounters:
 class RoadWatchSimulator:
     """Writes RoadWatch frames to a pty; all public methods are thread-safe."""
 
-    def __init__(self, layout: FrameLayout = DEFAULT_LAYOUT,
-                 rate_hz: float = DEFAULT_RATE_HZ,
+    def __init__(self, rate_hz: float = DEFAULT_RATE_HZ,
                  air_temperature_c: float = fahrenheit_to_celsius(DEFAULT_AIR_TEMPERATURE_F),
                  pavement_temperature_c: float = fahrenheit_to_celsius(
                      DEFAULT_PAVEMENT_TEMPERATURE_F),
                  corrupt_ratio: float = 0.0, link_path: str | None = None,
-                 seed: int | None = None) -> None:
+                 seed: int | None = None,
+                 corrupt: Callable[[bytes, random.Random], bytes] = corrupt_frame) -> None:
         if isinstance(rate_hz, bool) or not isinstance(rate_hz, (int, float)) \
                 or not math.isfinite(rate_hz) or rate_hz <= 0.0:
             raise ConfigError(f"rate_hz must be a finite number > 0, got {rate_hz!r}")
         if not 0.0 <= corrupt_ratio <= 1.0:
             raise ConfigError(f"corrupt_ratio must be within 0..1, got {corrupt_ratio!r}")
-        self.layout = layout
         self.rate_hz = float(rate_hz)
         self.corrupt_ratio = float(corrupt_ratio)
+        self._corrupt = corrupt
         self.link_path = link_path
         self.counters = SimulatorCounters()
         self._rng = random.Random(seed)
@@ -107,7 +107,7 @@ class RoadWatchSimulator:
             air, pavement = self._temperatures_c
             air = air if air_temperature_c is None else air_temperature_c
             pavement = pavement if pavement_temperature_c is None else pavement_temperature_c
-            self._frame = encode_temperatures(air, pavement, self.layout)
+            self._frame = encode(air, pavement)
             self._temperatures_c = (air, pavement)
 
     def set_silent(self, silent: bool) -> None:
@@ -183,7 +183,7 @@ class RoadWatchSimulator:
                 return
             frame = self._frame
             if self._rng.random() < self.corrupt_ratio:
-                frame = corrupt_frame(frame, self.layout, self._rng)
+                frame = self._corrupt(frame, self._rng)
                 self.counters.frames_corrupted += 1
             try:
                 written = os.write(self._master_fd, frame)

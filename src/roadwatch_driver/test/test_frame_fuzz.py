@@ -5,21 +5,17 @@ import random
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from roadwatch_driver.frame_decoder import FrameDecoder, Reading
-from roadwatch_driver.frame_encoder import (
+from roadwatch_driver.faults import (
     corrupt_frame,
-    encode_counts,
     flip_bit,
     insert_garbage,
     replace_with_non_hex,
     truncate,
 )
-from roadwatch_driver.frame_layout import DEFAULT_LAYOUT, FrameLayout
+from roadwatch_driver.frame import FrameDecoder, Reading, checksum, encode_counts
 
 AIR_COUNTS = (-600, 1400)          # default valid range -60..140 degF at 0.1 degF
 PAVEMENT_COUNTS = (-600, 1800)     # -60..180 degF
-SHORT_LAYOUT = FrameLayout.from_parameters(DEFAULT_LAYOUT.to_parameters() | {
-    'fields.air_temperature.hex_digits': 3, 'fields.pavement_temperature.hex_digits': 3})
 
 
 def celsius_of(counts: int) -> float:
@@ -27,8 +23,14 @@ def celsius_of(counts: int) -> float:
     return (counts * 0.1 - 32.0) * 5.0 / 9.0
 
 
-def frame_of(air: int, pavement: int, layout: FrameLayout = DEFAULT_LAYOUT) -> bytes:
-    return encode_counts(layout, {'air_temperature': air, 'pavement_temperature': pavement})
+def frame_of(air: int, pavement: int) -> bytes:
+    return encode_counts(air, pavement)
+
+
+def short_frame_of(air: int, pavement: int) -> bytes:
+    """A well-formed frame of 3-digit fields: the wrong length for the RoadWatch frame."""
+    payload = f'{air % 4096:03X}{pavement % 4096:03X}'.encode()
+    return b'$' + payload + b'*' + f'{checksum(payload):02X}'.encode() + b'\r\n'
 
 
 def values(readings: list[Reading]) -> list[tuple[float, float]]:
@@ -51,13 +53,13 @@ def test_ten_thousand_random_and_corrupted_frames() -> None:
         frame = frame_of(air, pavement)
         kind = rng.random()
         if kind < 0.25:
-            parts.append(corrupt_frame(frame, DEFAULT_LAYOUT, rng))
+            parts.append(corrupt_frame(frame, rng))
             corrupted.add(index)
         elif kind < 0.30:
             parts.append(frame_of(rng.randint(1401, 4000), pavement))
             out_of_range += 1
         elif kind < 0.35:
-            parts.append(frame_of(air % 2048, pavement % 2048, SHORT_LAYOUT))
+            parts.append(short_frame_of(air, pavement))
             wrong_length += 1
         else:
             if kind < 0.40:                           # marker-free noise before the frame
@@ -97,9 +99,9 @@ def corrupt(frame: bytes, how: str, rng: random.Random) -> bytes:
     if how == 'truncate':
         return truncate(frame, rng)
     if how == 'garbage':
-        return insert_garbage(frame, rng, forbidden=b'$')
+        return insert_garbage(frame, rng)
     if how == 'non_hex':
-        return replace_with_non_hex(frame, DEFAULT_LAYOUT, rng)
+        return replace_with_non_hex(frame, rng)
     return frame
 
 

@@ -7,8 +7,7 @@ import time
 import pytest
 
 from roadwatch_driver.errors import ConfigError, PortNotFoundError
-from roadwatch_driver.frame_decoder import FrameDecoder, Reading
-from roadwatch_driver.frame_encoder import encode_temperatures
+from roadwatch_driver.frame import FrameDecoder, Reading, encode
 from roadwatch_driver.serial_link import SerialLink, SerialLinkConfig
 from roadwatch_driver.simulator import RoadWatchSimulator
 from roadwatch_driver.staleness import FreshnessTracker
@@ -18,7 +17,7 @@ RATE_HZ = 50.0
 
 def expected_reading(air_c: float, pavement_c: float) -> tuple[float, float]:
     """What a correct decoder must report for these temperatures (0.1 degF quantisation)."""
-    (reading,) = FrameDecoder().feed(encode_temperatures(air_c, pavement_c), 0.0)
+    (reading,) = FrameDecoder().feed(encode(air_c, pavement_c), 0.0)
     return reading.air_temperature_c, reading.pavement_temperature_c
 
 

@@ -10,7 +10,7 @@ import time
 import pytest
 
 from roadwatch_driver.errors import ConfigError, EncodeError, SimulatorError
-from roadwatch_driver.frame_decoder import FrameDecoder, Reading
+from roadwatch_driver.frame import FrameDecoder, Reading
 from roadwatch_driver.serial_link import SerialLink, SerialLinkConfig
 from roadwatch_driver.simulator import RoadWatchSimulator, main
 
