@@ -131,16 +131,16 @@ class RoadWatchNode(Node):
     def _report(self) -> None:
         now = time.monotonic()
         fresh = self._freshness.is_fresh(now)
-        if not fresh:
-            self._publish(math.nan, math.nan)  # the last reading is no longer valid
         silence = self._freshness.silence_s(now)
+        since = silence if math.isfinite(silence) else now - self._started
+        if since > self._freshness.timeout_s:
+            self._publish(math.nan, math.nan)  # no accepted reading for stale_timeout_s
         plausibility = self._plausibility
         rejected = self._rejected.update(
             now, self._decoder.counters.frames_rejected + plausibility.counters.rejected)
         if not self._link.connected:
             level, message = ERROR, self._link.last_error or 'port closed'
         elif not fresh:
-            since = silence if math.isfinite(silence) else now - self._started
             level, message = ERROR, f'no accepted reading for {since:.1f} s'
             if plausibility.pending:
                 message += f' ({plausibility.pending} awaiting confirmation)'
