@@ -84,6 +84,16 @@ def interrupt(proc: NodeProcess, timeout: float = 15.0) -> tuple[int, str]:
     return finish(proc, timeout)
 
 
+def catches(proc: subprocess.Popen, signum: int) -> bool:
+    """Whether the running process has a handler for `signum` (Linux /proc: SigCgt)."""
+    try:
+        status = Path(f'/proc/{proc.pid}/status').read_text()
+    except OSError:  # it has exited
+        return False
+    caught = next(line for line in status.splitlines() if line.startswith('SigCgt:'))
+    return bool(int(caught.split()[1], 16) >> (signum - 1) & 1)
+
+
 def wait_until(predicate: Callable[[], bool], timeout: float, interval: float = 0.05) -> bool:
     """Poll `predicate` until it is true or `timeout` seconds have passed."""
     deadline = time.monotonic() + timeout

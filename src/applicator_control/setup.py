@@ -14,6 +14,9 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
     ],
+    # the nodes: scripts that catch SIGINT/SIGTERM first (a console_scripts wrapper
+    # imports importlib.metadata before it), snowplow_runtime/stop_signals.py
+    scripts=['scripts/controller_node', 'scripts/relay_node'],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='Snowplow friction team',
@@ -23,10 +26,4 @@ setup(
         'L/V timing) and the fail-safe relay output node.'
     ),
     license='Apache-2.0',
-    entry_points={
-        'console_scripts': [
-            'controller_node = applicator_control.controller_node:main',
-            'relay_node = applicator_control.relay_node:main',
-        ],
-    },
 )

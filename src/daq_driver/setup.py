@@ -14,6 +14,9 @@ setup(
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/scenarios', glob('scenarios/*.yaml')),
     ],
+    # the nodes: scripts that catch SIGINT/SIGTERM first (a console_scripts wrapper
+    # imports importlib.metadata before it), snowplow_runtime/stop_signals.py
+    scripts=['scripts/daq_node', 'scripts/record', 'scripts/play'],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='Snowplow friction team',
@@ -25,10 +28,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'daq_node = daq_driver.daq_node:main',
             'simulate = daq_driver.scenario_export:main',
-            'record = daq_driver.bag_recorder:main',
-            'play = daq_driver.bag_player:main',
         ],
     },
 )

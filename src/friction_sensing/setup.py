@@ -13,6 +13,11 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
     ],
+    # the nodes: scripts that catch SIGINT/SIGTERM first (a console_scripts wrapper
+    # imports importlib.metadata before it), snowplow_runtime/stop_signals.py
+    scripts=['scripts/steering_compensation_node',
+             'scripts/filter_node',
+             'scripts/change_detector_node'],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='Snowplow friction team',
@@ -25,9 +30,6 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'filter_node = friction_sensing.filter_node:main',
-            'steering_compensation_node = friction_sensing.steering_compensation_node:main',
-            'change_detector_node = friction_sensing.change_detector_node:main',
             'offline = friction_sensing.offline:main',
         ],
     },

@@ -13,6 +13,9 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
     ],
+    # the nodes: scripts that catch SIGINT/SIGTERM first (a console_scripts wrapper
+    # imports importlib.metadata before it), snowplow_runtime/stop_signals.py
+    scripts=['scripts/slip_angle_node'],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='Snowplow friction team',
@@ -24,7 +27,6 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'slip_angle_node = piezo_analysis.slip_angle_node:main',
             'analyze = piezo_analysis.analyze_cli:main',
         ],
     },

@@ -13,6 +13,9 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
     ],
+    # the nodes: scripts that catch SIGINT/SIGTERM first (a console_scripts wrapper
+    # imports importlib.metadata before it), snowplow_runtime/stop_signals.py
+    scripts=['scripts/roadwatch_node'],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='Snowplow friction team',
@@ -21,7 +24,6 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'roadwatch_node = roadwatch_driver.roadwatch_node:main',
             'roadwatch_simulator = roadwatch_driver.simulator:main',
         ],
     },

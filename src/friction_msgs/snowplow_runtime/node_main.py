@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-import signal
-import threading
 from typing import TypeVar
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+
+from snowplow_runtime.stop_signals import catch_stop_signals, stop_requested
 
 N = TypeVar('N', bound=Node)
 
@@ -39,8 +39,12 @@ def run_node(
     line under `name` and exits with CONFIG_EXIT_CODE, without a traceback; an exception
     raised once the context is shut down (a callback cut short) is the stop, not an
     error. `cleanup` runs on the node before it is destroyed, however the spin ended.
+    A stop requested before (a signal while the node module was imported) ends the node
+    before rclpy is initialised.
     """
     spin = spin or spin_until_signal()
+    if stop_requested.is_set():
+        return
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
@@ -66,20 +70,18 @@ def run_node(
 def spin_until_signal(done: Callable[[N], bool] = lambda node: False) -> Callable[[N], None]:
     """A `spin` for run_node that ends on SIGINT or SIGTERM with the context still up.
 
-    The signals only set a flag (they never interrupt a callback, a message being taken
-    or rclpy's own bookkeeping), so the node can still publish on its way out. The spin
-    also ends once `done(node)`.
+    The signals only set `stop_requested` (they never interrupt a callback, a message being
+    taken or rclpy's own bookkeeping), so the node can still publish on its way out. The
+    spin also ends once `done(node)`.
     It wakes at least every 50 ms of wall time, whatever clock the node uses.
     """
-    stop = threading.Event()
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda *_: stop.set())
+    catch_stop_signals()
 
     def spin(node: N) -> None:
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         try:
-            while not stop.is_set() and not done(node):
+            while not stop_requested.is_set() and not done(node):
                 executor.spin_once(timeout_sec=0.05)
         finally:
             executor.remove_node(node)

@@ -11,6 +11,7 @@ from rclpy.node import Node
 
 from snowplow_runtime.diagnostics import DIAGNOSTICS_TOPIC, OK, WARN, DiagnosticsPublisher
 from snowplow_runtime.node_main import CONFIG_EXIT_CODE, run_node, spin_until_signal
+from snowplow_runtime.stop_signals import STOP_SIGNALS, run_entry_point, stop_requested
 
 
 class SettingError(Exception):
@@ -109,20 +110,69 @@ def test_an_error_after_the_context_shut_down_is_the_stop():
     assert recorder.calls == ['destroy']
 
 
-def test_spin_until_signal_ends_on_sigint_with_the_context_still_up():
-    previous = signal.getsignal(signal.SIGINT)
-    try:
-        spin = spin_until_signal()
+@pytest.fixture
+def signal_handlers():
+    """Restores this process's SIGINT and SIGTERM handlers and clears the stop request."""
+    previous = {signum: signal.getsignal(signum) for signum in STOP_SIGNALS}
+    yield
+    for signum, handler in previous.items():
+        signal.signal(signum, handler)
+    stop_requested.clear()
 
-        def make() -> Node:
-            node = Node('runtime_test_node')
-            node.create_timer(0.2, lambda: signal.raise_signal(signal.SIGINT))
-            return node
 
-        context_up: list[bool] = []
-        run_node(make, 'runtime_test_node', (SettingError,), [], spin=spin,
-                 cleanup=lambda node: context_up.append(rclpy.ok()))
-        assert context_up == [True]
-        assert not rclpy.ok()
-    finally:
-        signal.signal(signal.SIGINT, previous)
+def test_spin_until_signal_ends_on_sigint_with_the_context_still_up(signal_handlers):
+    spin = spin_until_signal()
+
+    def make() -> Node:
+        node = Node('runtime_test_node')
+        node.create_timer(0.2, lambda: signal.raise_signal(signal.SIGINT))
+        return node
+
+    context_up: list[bool] = []
+    run_node(make, 'runtime_test_node', (SettingError,), [], spin=spin,
+             cleanup=lambda node: context_up.append(rclpy.ok()))
+    assert context_up == [True]
+    assert not rclpy.ok()
+
+
+def write_module(directory, name: str, body: str) -> str:
+    (directory / f'{name}.py').write_text(body)
+    return name
+
+
+def test_a_stop_signal_while_the_node_module_imports_ends_it_before_main(
+        tmp_path, monkeypatch, signal_handlers):
+    monkeypatch.syspath_prepend(str(tmp_path))
+    module = write_module(tmp_path, 'importing_node', (
+        'import signal\n'
+        'signal.raise_signal(signal.SIGINT)\n'
+        'signal.raise_signal(signal.SIGTERM)\n'
+        'def main():\n'
+        '    raise AssertionError("main() ran after a stop was requested")\n'))
+    run_entry_point(module)
+    assert stop_requested.is_set()
+    assert all(signal.getsignal(signum) == signal.SIG_IGN for signum in STOP_SIGNALS)
+
+
+def test_signals_during_main_only_request_the_stop(tmp_path, monkeypatch, signal_handlers):
+    monkeypatch.syspath_prepend(str(tmp_path))
+    module = write_module(tmp_path, 'running_node', (
+        'import signal\n'
+        'from snowplow_runtime.stop_signals import stop_requested\n'
+        'calls = []\n'
+        'def main():\n'
+        '    for _ in range(3):\n'
+        '        signal.raise_signal(signal.SIGINT)\n'
+        '    signal.raise_signal(signal.SIGTERM)\n'
+        '    calls.append(stop_requested.is_set())\n'))
+    run_entry_point(module)
+    import running_node
+    assert running_node.calls == [True]
+
+
+def test_run_node_does_not_start_once_a_stop_was_requested(signal_handlers):
+    stop_requested.set()
+    recorder = Recorder()
+    run_node(recorder.node, 'runtime_test_node', (SettingError,), [])
+    assert recorder.calls == []
+    assert not rclpy.ok()
