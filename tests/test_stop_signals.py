@@ -54,6 +54,7 @@ class Run:
     code: int | None = None
     output: str = ''
     problem: str = ''
+    second_sent: bool = False
 
 
 def test_every_node_stops_cleanly_on_two_signals_at_any_time():
@@ -95,6 +96,7 @@ def test_every_node_stops_cleanly_on_two_signals_at_any_time():
                 time.sleep(case.gap_s)
                 if proc.poll() is None:
                     proc.send_signal(case.second)
+                    run.second_sent = True
             finally:
                 run.code, run.output = finish(proc, timeout=30)
 
@@ -109,3 +111,5 @@ def test_every_node_stops_cleanly_on_two_signals_at_any_time():
     failed = [f'{r.name} {r.case}: exit {r.code} {r.problem}\n{r.output[-2000:]}'
               for r in runs if r.code != 0 or 'Traceback' in r.output or r.problem]
     assert not failed, '\n'.join(failed)
+    # a node that was quick to stop may have exited before the second signal
+    assert all(any(r.second_sent for r in runs if r.case == case) for case in CASES)
