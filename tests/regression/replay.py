@@ -112,10 +112,11 @@ MATCHED: dict[str, tuple[int, int]] = {
 }
 SETTLE_S = 1.0
 """s after the graph looks matched from here, so every node has matched its peers too."""
-RELAY_WATCHDOG_S = 2.0
-"""relay_node's watchdog counts wall time while the heartbeat comes every 0.2 s of data
-time: its default 1 s would trip whenever the replay pauses (the player waiting for the
-slowest node, a busy machine), so it gets its largest allowed value."""
+RELAY_WATCHDOG_S = 10.0
+"""relay_node's watchdog counts wall time while its commands come on the bag's time: its
+default 1 s would trip whenever the replay pauses (the player waiting for the slowest
+node, the clock held at the bag's end until the last estimates are in, a busy machine),
+so it gets the largest value allowed on simulated time."""
 
 CONTROLLER_INPUT_AGE_S = 1.0
 """controller_node's estimate_timeout_s and decision_timeout_s here (their largest allowed

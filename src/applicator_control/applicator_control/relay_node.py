@@ -28,6 +28,7 @@ from applicator_control.qos import COMMAND_QOS, STATE_QOS
 from applicator_control.relay_backends import RELAY_BACKENDS, make_relay
 from applicator_control.relay_supervisor import (
     HARDWARE_TIMEOUT_RANGE_S,
+    MAX_SIM_TIME_WATCHDOG_S,
     MAX_WATCHDOG_S,
     MIN_STATE_PERIOD_S,
     Heartbeat,
@@ -52,8 +53,9 @@ DEVICE = ('chip_path', 'line_offset', 'heartbeat_line_offset', 'device_path', 's
 """The backend parameters that name the hardware (the diagnostics' hardware_id)."""
 
 LIMITS = {
-    'watchdog_s': (1.0, 's of wall time without a command before the output is forced OFF',
-                   (0.0, MAX_WATCHDOG_S)),
+    'watchdog_s': (1.0, 's of wall time without a command before the output is forced OFF '
+                   f'(at most {MAX_WATCHDOG_S} s; {MAX_SIM_TIME_WATCHDOG_S} s with use_sim_time)',
+                   (0.0, MAX_SIM_TIME_WATCHDOG_S)),
     'state_period_s': (0.1, 's between state publications, lease checks and heartbeat '
                        'edges; at most watchdog_s / 4 and hardware_timeout_s / 2',
                        (MIN_STATE_PERIOD_S, MAX_WATCHDOG_S / 4)),
@@ -131,7 +133,8 @@ class RelayNode(Node):
 
     def _limits(self, changed: dict[str, float]) -> RelayLimits:
         values = {name: self.get_parameter(name).value for name in LIMITS}
-        return RelayLimits(**{**values, **changed})
+        return RelayLimits(**{**values, **changed},
+                           simulated_time=self.get_parameter('use_sim_time').value)
 
     def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
         changed = {p.name: p.value for p in params if p.name in LIMITS}

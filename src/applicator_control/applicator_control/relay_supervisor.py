@@ -33,6 +33,9 @@ from applicator_control.relay_backends import RelayBackend
 
 MAX_WATCHDOG_S = 2.0
 """s; the longest wall time an ON may outlive its last command."""
+MAX_SIM_TIME_WATCHDOG_S = 10.0
+"""s; the same on simulated time (a replay, never a truck): a replay paused by a busy
+machine holds its /clock, and with it every command, for seconds of wall time."""
 MIN_STATE_PERIOD_S = 0.01
 """s; a shorter state period would only load the machine."""
 HARDWARE_TIMEOUT_RANGE_S = (0.05, 1.0)
@@ -67,11 +70,15 @@ class RelayLimits:
     watchdog_s: float = 1.0
     state_period_s: float = 0.1
     hardware_timeout_s: float = 0.25
+    simulated_time: bool = False
+    """On simulated time watchdog_s may reach MAX_SIM_TIME_WATCHDOG_S."""
 
     def __post_init__(self) -> None:
-        if not 0.0 < self.watchdog_s <= MAX_WATCHDOG_S:
+        most = MAX_SIM_TIME_WATCHDOG_S if self.simulated_time else MAX_WATCHDOG_S
+        if not 0.0 < self.watchdog_s <= most:
+            clock = 'on simulated time' if self.simulated_time else 'on a real clock'
             raise ConfigurationError(
-                f'watchdog_s must be in (0, {MAX_WATCHDOG_S}] s, not {self.watchdog_s}')
+                f'watchdog_s must be in (0, {most}] s {clock}, not {self.watchdog_s}')
         low, high = HARDWARE_TIMEOUT_RANGE_S
         if not low <= self.hardware_timeout_s <= high:
             raise ConfigurationError(

@@ -277,3 +277,13 @@ def test_the_safety_limits_are_bounded(limits, message):
 def test_the_limits_at_their_bounds():
     assert RelayLimits(watchdog_s=2.0, state_period_s=0.5, hardware_timeout_s=1.0)
     assert RelayLimits(watchdog_s=0.04, state_period_s=0.01, hardware_timeout_s=0.05)
+
+
+def test_only_simulated_time_allows_a_watchdog_beyond_two_seconds():
+    """A replay's paused /clock holds every command for seconds of wall time; a truck's
+    relay never runs on simulated time, so there the bound stays 2 s."""
+    with pytest.raises(ConfigurationError, match='on a real clock'):
+        RelayLimits(watchdog_s=5.0)
+    assert RelayLimits(watchdog_s=10.0, simulated_time=True).watchdog_s == 10.0
+    with pytest.raises(ConfigurationError, match='on simulated time'):
+        RelayLimits(watchdog_s=10.5, simulated_time=True)

@@ -5,8 +5,8 @@ counts:
   /roadwatch/pavement_temperature: 150
   /friction/estimate: 3000
   /friction/surface_event: 0
-  /applicator/command: 1543
-  /applicator/state: 785
+  /applicator/command: 389
+  /applicator/state: 781
   /diagnostics (controller_node): 77
 decisions: []
 mu_segments:

@@ -5,7 +5,7 @@ counts:
   /roadwatch/pavement_temperature: 112
   /friction/estimate: 2238
   /friction/surface_event: 1
-  /applicator/command: 1172
+  /applicator/command: 296
   /applicator/state: 601
   /diagnostics (controller_node): 58
 decisions:
@@ -34,18 +34,18 @@ applicator_edges:
   reason: apply
   late: true
 - apply: false
-  time_s: 56.4
+  time_s: 56.9
   reason: friction_invalid
   late: false
 relay_edges:
 - applicator_on: true
   time_s: 38.5
 - applicator_on: false
-  time_s: 39.1
+  time_s: 55.9
 - applicator_on: true
-  time_s: 39.1
+  time_s: 56.0
 - applicator_on: false
-  time_s: 56.4
+  time_s: 56.95
 relay_ended_off: true
 alerts:
 - reason: friction_invalid

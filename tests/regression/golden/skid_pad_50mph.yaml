@@ -5,8 +5,8 @@ counts:
   /roadwatch/pavement_temperature: 45
   /friction/estimate: 895
   /friction/surface_event: 1
-  /applicator/command: 502
-  /applicator/state: 262
+  /applicator/command: 128
+  /applicator/state: 259
   /diagnostics (controller_node): 25
 decisions:
 - sequence: 6022
@@ -34,14 +34,14 @@ applicator_edges:
   reason: apply
   late: true
 - apply: false
-  time_s: 22.9
+  time_s: 23.4
   reason: friction_invalid
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 15.65
+  time_s: 15.7
 - applicator_on: false
-  time_s: 22.9
+  time_s: 23.4
 relay_ended_off: true
 alerts:
 - reason: friction_invalid
@@ -49,6 +49,6 @@ alerts:
   to_s: 1.0
   reports: 1
 - reason: friction_invalid
-  from_s: 23.0
+  from_s: 24.0
   to_s: 25.0
-  reports: 3
+  reports: 2
