@@ -15,10 +15,14 @@
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>friction_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>python3-can</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- rosbags (bag source, MCAP export) has no rosdep key: pip install rosbags -->
+  <!-- rosbags (bag source, MCAP export) and cantools (J1939 DBC) have no rosdep key:
+       pip install rosbags cantools -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -14,6 +14,7 @@ setup(
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/scenarios', glob('scenarios/*.yaml')),
     ],
+    package_data={package_name: ['*.dbc']},
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='Snowplow friction team',
@@ -29,6 +30,7 @@ setup(
             'simulate = daq_driver.scenario_export:main',
             'record = daq_driver.bag_recorder:main',
             'play = daq_driver.bag_player:main',
+            'vehicle_bus_node = daq_driver.vehicle_bus_node:main',
         ],
     },
 )

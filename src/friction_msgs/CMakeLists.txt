@@ -16,6 +16,7 @@ set(msg_files
   "msg/ApplicatorState.msg"
   "msg/PiezoVoltage.msg"
   "msg/SlipAngleEstimate.msg"
+  "msg/SteeringWheelAngle.msg"
 )
 
 rosidl_generate_interfaces(${PROJECT_NAME}

@@ -24,6 +24,7 @@ class SampleFlag(IntFlag):
     DROPOUT_BEFORE = 4  # samples are missing between the previous sample and this one
     # 8 is friction_msgs FLAG_UNCOMPENSATED, set downstream by the steering compensation
     TIME_NOT_INCREASING = 16  # timestamp equal to or earlier than the previous one
+    SPEED_STALE = 32  # the selected speed source was stale or missing; the speed is NaN
 
 
 UNUSABLE = SampleFlag.NON_FINITE | SampleFlag.SATURATED

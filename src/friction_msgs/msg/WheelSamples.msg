@@ -10,6 +10,7 @@ uint8 FLAG_NON_FINITE=2       # a channel was NaN or infinite
 uint8 FLAG_DROPOUT_BEFORE=4   # samples were lost immediately before this one
 uint8 FLAG_UNCOMPENSATED=8    # steering compensation could not correct lateral_force (§2.2)
 uint8 FLAG_TIME_NOT_INCREASING=16  # the sample time did not advance (recorded data)
+uint8 FLAG_SPEED_STALE=32     # the speed source (bus, GNSS) was stale or missing: speed is NaN
 
 std_msgs/Header header              # stamp: acquisition time of the first sample; frame_id: the wheel
 uint64 first_sequence               # sequence number of the first sample; +1 per sample, across batches
