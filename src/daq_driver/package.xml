@@ -18,11 +18,12 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>python3-can</exec_depend>
+  <exec_depend>roadwatch_driver</exec_depend>  <!-- its serial link and freshness tracker -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- rosbags (bag source, MCAP export) and cantools (J1939 DBC) have no rosdep key:
-       pip install rosbags cantools -->
+  <!-- rosbags (bag source, MCAP export), cantools (J1939 DBC) and pynmea2 (GNSS) have no
+       rosdep key: pip install rosbags cantools pynmea2 -->
 
   <test_depend>python3-pytest</test_depend>
 

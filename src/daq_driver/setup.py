@@ -31,6 +31,7 @@ setup(
             'record = daq_driver.bag_recorder:main',
             'play = daq_driver.bag_player:main',
             'vehicle_bus_node = daq_driver.vehicle_bus_node:main',
+            'gnss_node = daq_driver.gnss_node:main',
         ],
     },
 )

@@ -21,5 +21,6 @@ vehicle_bus_node:
     lateral_acceleration: {timeout_s: 0.1}
     yaw_rate_variance: 0.0      # (rad/s)^2 in vehicle/imu; 0 = unknown
     lateral_acceleration_variance: 0.0
+    rejected_window_s: 5.0      # s; /diagnostics warns while a frame was refused this recently
     frame_id: base_link
     diagnostics_period_s: 1.0

@@ -45,6 +45,7 @@ from daq_driver.scenario import load_scenario, resolve_scenario
 from daq_driver.vehicle_bus_sim import FrameGenerator, TruckProfile
 from daq_driver.vehicle_bus_state import VehicleBusState
 from friction_msgs.msg import SteeringWheelAngle
+from roadwatch_driver.staleness import RecentGrowth
 from snowplow_runtime.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
 from snowplow_runtime.node_main import run_node
 
@@ -106,12 +107,16 @@ class VehicleBusNode(Node):
                 f's; {name} older than this is stale', floating_point_range=_positive(60.0)))
         d('yaw_rate_variance', 0.0, _describe('(rad/s)^2 in vehicle/imu; 0: unknown'))
         d('lateral_acceleration_variance', 0.0, _describe('(m/s^2)^2 in vehicle/imu; 0: unknown'))
+        d('rejected_window_s', 5.0, _describe(
+            's; /diagnostics warns while a frame was refused or a bus error seen this recently',
+            floating_point_range=_positive(600.0)))
         d('frame_id', 'base_link', _describe('header frame_id of the vehicle messages'))
         d('diagnostics_period_s', 1.0, _describe('s between /diagnostics reports',
                                                  floating_point_range=_positive(60.0)))
         p = self.get_parameter
         self._interface, self._channel = p('interface').value, p('channel').value
         self._frame_id = p('frame_id').value
+        self._rejected = RecentGrowth(p('rejected_window_s').value)
         self._variances = (p('yaw_rate_variance').value,
                            p('lateral_acceleration_variance').value)
         try:
@@ -255,6 +260,9 @@ class VehicleBusNode(Node):
     def _report(self) -> None:
         now = time.monotonic()
         frames = self._state.frames
+        rejected = self._rejected.update(now, frames[FrameKind.BUS_ERROR]
+                                         + frames[FrameKind.WRONG_LENGTH]
+                                         + frames[FrameKind.UNKNOWN_SOURCE])
         counts = {f'frames_{kind.name.lower()}': frames[kind] for kind in FrameKind}
         bus_values = {**counts, 'bus_off_count': self._state.bus_off_count,
                       'link_errors': self._link_errors,
@@ -266,9 +274,10 @@ class VehicleBusNode(Node):
             level, message = ERROR, 'bus off'
         elif frames[FrameKind.DECODED] == 0:
             level, message = ERROR, 'no CCVS1 or VDC2 frame received'
-        elif frames[FrameKind.BUS_ERROR] or frames[FrameKind.WRONG_LENGTH] \
-                or frames[FrameKind.UNKNOWN_SOURCE]:
-            level, message = WARN, 'receiving; bus errors or refused frames counted'
+        elif rejected:
+            level = WARN
+            message = (f'receiving; {rejected} bus error(s) or refused frame(s) in the last '
+                       f'{self._rejected.window_s:g} s')
         else:
             level, message = OK, 'receiving'
         hardware_id = f'{self._interface}:{self._channel}'

@@ -32,6 +32,7 @@ class SerialLinkConfig:
     reconnect_max_s: float = 4.0
     max_read_bytes: int = 4096
     exclusive: bool = True
+    device: str = "the RoadWatch sensor"   # named in the error of a missing port
 
     def __post_init__(self) -> None:
         if not isinstance(self.port, str) or not self.port:
@@ -146,7 +147,7 @@ class SerialLink:
         if not os.path.exists(path):
             raise PortNotFoundError(
                 f"serial port {path!r} does not exist: check the 'port' setting and that "
-                f"the RoadWatch sensor (or its USB-serial adapter) is connected")
+                f"{self.config.device} (or its USB-serial adapter) is connected")
         try:
             return serial.Serial(
                 port=path, baudrate=self.config.baudrate, bytesize=serial.EIGHTBITS,
