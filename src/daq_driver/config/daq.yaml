@@ -12,6 +12,10 @@ daq_node:
     frame_id: friction_wheel
     zero_offset_window_s: 2.0   # s averaged by ~/zero_offset (wheel lifted, truck at rest)
     diagnostics_period_s: 1.0
+    speed:
+      source: analog            # analog (calibration.speed) | bus (vehicle/twist) | gnss (gnss/vel)
+      bus_max_age_s: 0.3        # s; older: the samples' speed is NaN, FLAG_SPEED_STALE
+      gnss_max_age_s: 1.5       # s; a 1 Hz receiver needs more than 1 s
     sim:
       scenario: skid_pad_30mph  # a shipped scenario name (share/daq_driver/scenarios) or a path
       seed: -1                  # -1: the scenario's own seed

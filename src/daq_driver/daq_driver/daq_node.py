@@ -9,6 +9,11 @@ rate, dropped samples and flag counts, and warns of those since its previous rep
 `~/zero_offset` (std_srvs/Trigger) re-zeroes the force and acceleration channels from
 the last `zero_offset_window_s` of data.
 
+Each sample's speed comes from `speed.source`: the analog channel, the vehicle bus
+(`vehicle/twist`, linear.x) or GNSS (`gnss/vel`, its horizontal norm). An external speed
+older than the source's max age, or missing, makes the samples' speed NaN with
+FLAG_SPEED_STALE (`SpeedSelector`); /diagnostics reports the source and the speed's age.
+
 Recorded and simulated sources are paced at `rate_factor` times real time; 0 means as
 fast as every subscriber acknowledges (reliable QoS, nothing lost). With
 `publish_clock` the node also publishes `/clock`, so the rest of the graph can run on
@@ -18,10 +23,12 @@ the data's time (`use_sim_time`), as `ros2 bag play --clock` does.
 from __future__ import annotations
 
 from collections import deque
+import math
 import queue
 import threading
 import time
 
+from geometry_msgs.msg import TwistStamped
 import numpy as np
 from rcl_interfaces.msg import (
     FloatingPointRange,
@@ -47,6 +54,7 @@ from daq_driver.sample_sources import (
     SampleSource,
     SimSource,
 )
+from daq_driver.speed_source import SPEED_SOURCES, SpeedSelector, SpeedStamp
 from daq_driver.subscriber_gate import SubscriberGate
 from friction_msgs.msg import WheelSamples
 from snowplow_runtime.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
@@ -97,6 +105,8 @@ class DaqNode(Node):
             if self._publish_clock else None
         self._diagnostics = DiagnosticsPublisher(self)
         self.create_service(Trigger, '~/zero_offset', self._zero_offset)
+        self._speed = self._speed_selector()
+        self._speed_stamp = SpeedStamp(self._speed.source, math.nan, 0.0, False)
 
         window = round(p('zero_offset_window_s').value * self._fs)
         self._recent_volts: deque[np.ndarray] = deque(maxlen=max(1, window))
@@ -106,7 +116,7 @@ class DaqNode(Node):
         self._wall_t0 = self._ros_t0 = 0.0  # set by _start_clock at the first sample
         self._ended = False
         self._counts = {'samples': 0, 'dropped_samples': 0, 'saturated_samples': 0,
-                        'non_finite_samples': 0, 'batches': 0}
+                        'non_finite_samples': 0, 'speed_stale_samples': 0, 'batches': 0}
         self._reported_counts = dict(self._counts)  # at the previous /diagnostics report
         self._rate_window: deque[tuple[float, int]] = deque(maxlen=64)
         self._hardware_error = ''
@@ -143,6 +153,15 @@ class DaqNode(Node):
         d('publish_clock', False, _describe('publish /clock with the data time'))
         d('frame_id', 'friction_wheel', _describe('header frame_id'))
         d('zero_offset_window_s', 2.0, _describe('s of data ~/zero_offset averages'))
+        d('speed.source', 'analog', _describe(
+            f'speed of the samples: {", ".join(SPEED_SOURCES)} (bus: vehicle/twist, '
+            'gnss: gnss/vel)'))
+        d('speed.bus_max_age_s', 0.3, _describe(
+            's; an older bus speed is stale (CCVS1 comes every 100 ms)',
+            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
+        d('speed.gnss_max_age_s', 1.5, _describe(
+            's; an older GNSS speed is stale (receivers send at 1-10 Hz)',
+            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
         d('diagnostics_period_s', 1.0, _describe('s between /diagnostics reports'))
         d('sim.scenario', 'skid_pad_30mph', _describe('scenario name or YAML path'))
         d('sim.seed', -1, _describe('noise seed; -1 = the scenario\'s'))
@@ -207,6 +226,23 @@ class DaqNode(Node):
         return ComediSource(p('comedi.device').value, p('comedi.subdevice').value,
                             tuple(p('comedi.channels').value), p('comedi.range_index').value,
                             p('sample_rate_hz').value, self._front_end.calibrations)
+
+    def _speed_selector(self) -> SpeedSelector:
+        source = self.get_parameter('speed.source').value
+        external = source in ('bus', 'gnss')
+        selector = SpeedSelector(source, self.get_parameter(
+            f'speed.{source}_max_age_s').value if external else 1.0)
+        if not external:
+            return selector
+        topic = 'vehicle/twist' if source == 'bus' else 'gnss/vel'
+
+        def take(msg: TwistStamped) -> None:
+            linear = msg.twist.linear
+            speed = linear.x if source == 'bus' else math.hypot(linear.x, linear.y)
+            selector.update(speed, time.monotonic())
+
+        self.create_subscription(TwistStamped, topic, take, qos_profile_sensor_data)
+        return selector
 
     # --- streaming --------------------------------------------------------------------
     def _pace(self) -> None:
@@ -274,11 +310,13 @@ class DaqNode(Node):
             self._sequence += block.dropped_before
         scale = 1.0 if self._publish_clock or self._rate_factor == 0.0 else self._rate_factor
         stamp_s = self._ros_t0 + (block.time_s[0] - self._data_t0) / scale
+        speed, flags, self._speed_stamp = self._speed.stamp(
+            block.speed_mps, block.flags.astype(np.uint8), time.monotonic())
         msg = WheelSamples(
             first_sequence=self._sequence, sample_rate=float(self._fs),
             lateral_force=block.lateral_force_n, lateral_acceleration=block.lateral_accel_mps2,
-            vertical_acceleration=block.vertical_accel_mps2, speed=block.speed_mps,
-            flags=block.flags.astype(np.uint8).tobytes(), dropped_samples=block.dropped_before)
+            vertical_acceleration=block.vertical_accel_mps2, speed=speed,
+            flags=flags.tobytes(), dropped_samples=block.dropped_before)
         msg.header.stamp = Time(nanoseconds=round(stamp_s * 1e9)).to_msg()
         msg.header.frame_id = self._frame_id
         self._pub.publish(msg)
@@ -295,6 +333,7 @@ class DaqNode(Node):
         c['saturated_samples'] += int(np.count_nonzero(block.flags & WheelSamples.FLAG_SATURATED))
         c['non_finite_samples'] += int(np.count_nonzero(
             block.flags & WheelSamples.FLAG_NON_FINITE))
+        c['speed_stale_samples'] = self._speed.stale_samples
         self._rate_window.append((time.monotonic(), c['samples']))
 
     # --- zero offset ------------------------------------------------------------------
@@ -332,7 +371,8 @@ class DaqNode(Node):
     def _report(self) -> None:
         c = self._counts
         recent = {key.replace('_', ' '): c[key] - self._reported_counts[key]
-                  for key in ('saturated_samples', 'non_finite_samples', 'dropped_samples')}
+                  for key in ('saturated_samples', 'non_finite_samples', 'dropped_samples',
+                              'speed_stale_samples')}
         self._reported_counts = dict(c)
         if self._hardware_error:
             level, message = ERROR, self._hardware_error
@@ -344,9 +384,11 @@ class DaqNode(Node):
             level, message = OK, 'end of recorded data'
         else:
             level, message = OK, 'acquiring'
+        speed = self._speed_stamp
         values = {**c, 'measured_rate_hz': f'{self._measured_rate():.1f}',
                   'nominal_rate_hz': self._fs, 'next_sequence': self._sequence,
-                  'source': self._source_name}
+                  'source': self._source_name, 'speed_source': speed.source,
+                  'speed_age_s': f'{speed.age_s:.3f}', 'speed_stale': speed.stale}
         self._diagnostics.publish(self._diagnostics.status(
             'friction wheel DAQ', level, message, self._hardware_id(), values))
 
