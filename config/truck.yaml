@@ -6,16 +6,50 @@
 # or with all of them at once (full Jazzy install):
 #   ros2 launch launch/snowplow.launch.py
 # The offline tool reads the same file: friction_sensing offline --params-file config/truck.yaml
+#
+# What the truck's J1939 bus (SocketCAN can0, brought up at 250 or 500 kbit/s by the
+# system, e.g. `ip link set can0 up type can bitrate 250000`) must carry:
+#   * CCVS1, PGN 65265 (0xFEF1), every 100 ms, from ccvs1.source_address (0x00 engine #1
+#     here; the brakes 0x0B or the cluster 0x17 on some trucks): SPN 84 wheel-based
+#     vehicle speed. Required: it is daq_node's speed (speed.source: bus).
+#   * VDC2, PGN 61449 (0xF009), every 10 ms, from vdc2.source_address (0x0B brakes, on
+#     trucks with stability control): SPN 1807 steering wheel angle, SPN 1808 yaw rate,
+#     SPN 1809 lateral acceleration. Optional today; the steering compensation will use it.
+# Check with `candump can0,18FEF100:03FFFF00 can0,18F00900:03FFFF00` (can-utils) which
+# source addresses send them. The GNSS receiver (NMEA 0183 GGA, RMC, VTG) is on ttyUSB1.
+
+vehicle_bus_node:
+  ros__parameters:
+    interface: socketcan
+    channel: can0
+    simulate: false
+    ccvs1:
+      source_address: 0           # the sender of CCVS1 on this truck: check with candump
+    vdc2:
+      source_address: 11          # 0x0B brakes system controller
+    speed: {timeout_s: 0.3}       # s, three CCVS1 periods
+    yaw_rate: {timeout_s: 0.1}    # s, ten VDC2 periods
+
+gnss_node:
+  ros__parameters:
+    port: /dev/ttyUSB1
+    baudrate: 4800                # set to the receiver's NMEA output rate
+    simulate: false
+    fix_timeout_s: 2.0
 
 daq_node:
   ros__parameters:
     source: comedi
+    speed:
+      source: bus                 # CCVS1 wheel-based speed; gnss as the fallback
+      bus_max_age_s: 0.3
+      gnss_max_age_s: 1.5
     sample_rate_hz: 400.0
     batch_size: 10                # 25 ms batches
     comedi:
       device: /dev/comedi0
       subdevice: 0
-      channels: [0, 1, 2, 3]      # load cell, lateral accel, vertical accel, speed
+      channels: [0, 1, 2, 3]      # load cell, lateral accel, vertical accel, speed (unused)
       range_index: 0              # +-10 V
     calibration:                  # set from the sensors' data sheets; offsets by ~/zero_offset
       lateral_force: {gain: 500.0, offset_v: 0.0}

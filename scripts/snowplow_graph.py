@@ -14,3 +14,14 @@ GRAPH: tuple[tuple[str, str], ...] = (
     ('daq_driver', 'daq_node'),
 )
 """The DAQ starts last: a recorded source then finds its subscribers waiting."""
+
+VEHICLE_INPUTS: tuple[tuple[str, str], ...] = (
+    ('daq_driver', 'vehicle_bus_node'),
+    ('daq_driver', 'gnss_node'),
+)
+"""The truck's own speed, yaw rate, steering angle and position (J1939 bus and GNSS)."""
+
+TRUCK_GRAPH: tuple[tuple[str, str], ...] = VEHICLE_INPUTS + GRAPH
+"""What the truck runs (the launch file and config/truck.yaml): the vehicle inputs first,
+so that daq_node finds its speed source. The demo and the graph tests run GRAPH, with
+daq_node's simulated analog speed."""

@@ -15,7 +15,7 @@ from rclpy.parameter import parameter_value_to_python
 import yaml
 
 from node_processes import WORKSPACE, interrupt, start
-from snowplow_graph import GRAPH
+from snowplow_graph import TRUCK_GRAPH
 from topic_probe import TopicProbe
 from workspace import readme_executables
 
@@ -45,8 +45,8 @@ def truck_sections() -> dict[str, dict]:
 
 def test_the_graph_is_the_readme_node_table_and_the_truck_file():
     documented = readme_executables('Nodes')
-    assert set(GRAPH) == set(documented) - {('piezo_analysis', 'slip_angle_node')}
-    assert set(truck_sections()) == {name for _, name in GRAPH}
+    assert set(TRUCK_GRAPH) == set(documented) - {('piezo_analysis', 'slip_angle_node')}
+    assert set(truck_sections()) == {name for _, name in TRUCK_GRAPH}
 
 
 def test_the_launch_file_starts_the_graph_with_the_truck_file():
@@ -55,10 +55,11 @@ def test_the_launch_file_starts_the_graph_with_the_truck_file():
     description = runpy.run_path(str(WORKSPACE / 'launch' / 'snowplow.launch.py'))[
         'generate_launch_description']()
     names = [entity.node_executable for entity in description.entities[1:]]
-    assert names == [name for _, name in GRAPH]
+    assert names == [name for _, name in TRUCK_GRAPH]
 
 
-@pytest.mark.parametrize(('package', 'name'), GRAPH, ids=[name for _, name in GRAPH])
+@pytest.mark.parametrize(('package', 'name'), TRUCK_GRAPH,
+                         ids=[name for _, name in TRUCK_GRAPH])
 def test_every_truck_parameter_is_declared_and_applied(package, name):
     expected = truck_sections()[name]
     overrides = [arg for value in SIMULATED.get(name, []) for arg in ('-p', value)]
