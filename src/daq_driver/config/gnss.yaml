@@ -2,6 +2,8 @@
 #   ros2 run daq_driver gnss_node --ros-args --params-file gnss.yaml
 gnss_node:
   ros__parameters:
+    source: nmea                # nmea: the receiver's serial port; gpsd: a running gpsd
+    gpsd: {host: 127.0.0.1, port: 2947}
     port: /dev/ttyUSB1          # the RoadWatch sensor is on ttyUSB0
     baudrate: 4800              # NMEA 0183; many receivers are set to 9600 or more
     frame_id: gnss              # the antenna

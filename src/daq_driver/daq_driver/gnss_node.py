@@ -1,7 +1,8 @@
 """GNSS node: NMEA 0183 over RS-232/USB -> NavSatFix, velocity and time reference.
 
 Reads the receiver with pyserial (`roadwatch_driver.serial_link`: non-blocking reads,
-reconnect with backoff), parses with `NmeaParser` and publishes:
+reconnect with backoff) and parses it with `NmeaParser`, or (`source: gpsd`) takes gpsd's
+JSON reports (`gpsd_client`), and publishes:
   * `gnss/fix` (sensor_msgs/NavSatFix) on each GGA: status, position and the
     HDOP-based covariance (COVARIANCE_TYPE_APPROXIMATED); without a fix, STATUS_NO_FIX
     with NaN position and COVARIANCE_TYPE_UNKNOWN, also once per diagnostics period
@@ -33,6 +34,7 @@ from sensor_msgs.msg import NavSatFix, NavSatStatus, TimeReference
 
 from daq_driver.errors import DaqError
 from daq_driver.gnss_sim import GnssRoute, SimulatedReceiver
+from daq_driver.gpsd_client import GpsdLink, GpsdParser
 from daq_driver.nmea_parsing import Fix, NmeaParser, NoFix, UtcTime, Velocity
 from daq_driver.scenario import load_scenario, resolve_scenario
 from daq_driver.vehicle_bus_sim import TruckProfile
@@ -57,6 +59,9 @@ class GnssNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('gnss_node', **kwargs)
         d = self.declare_parameter
+        d('source', 'nmea', _describe('nmea: the receiver on a serial port; gpsd: a gpsd'))
+        d('gpsd.host', '127.0.0.1', _describe('host of gpsd'))
+        d('gpsd.port', 2947, _describe('TCP port of gpsd'))
         d('port', '/dev/ttyUSB1', _describe('serial device of the receiver'))
         d('baudrate', 4800, _describe('serial speed, 8N1 (NMEA 0183: 4800)'))
         d('frame_id', 'gnss', _describe('header frame_id: the antenna'))
@@ -77,17 +82,26 @@ class GnssNode(Node):
         self._frame_id = p('frame_id').value
         self._simulator: SimulatedReceiver | None = None
         port = p('port').value
-        if p('simulate').value:
+        source = p('source').value
+        if source not in ('nmea', 'gpsd'):
+            raise DaqError(f"unknown GNSS source {source!r}; use 'nmea' or 'gpsd'")
+        if source == 'nmea' and p('simulate').value:
             profile = TruckProfile.from_scenario(
                 load_scenario(resolve_scenario(p('sim.scenario').value)))
             port = os.path.join(tempfile.mkdtemp(prefix='gnss_sim_'), 'ttyGNSS')
             self._simulator = SimulatedReceiver(GnssRoute(profile), p('sim.rate_hz').value,
                                                 link_path=port).__enter__()
-        self._port = port
-        self._link = SerialLink(SerialLinkConfig(
-            port=port, baudrate=p('baudrate').value, read_timeout_s=0.0,
-            device='the GNSS receiver'))
-        self._parser = NmeaParser()
+        if source == 'gpsd':
+            host, gpsd_port = p('gpsd.host').value, p('gpsd.port').value
+            self._port = f'gpsd:{host}:{gpsd_port}'
+            self._link: SerialLink | GpsdLink = GpsdLink(host, gpsd_port)
+            self._parser: NmeaParser | GpsdParser = GpsdParser()
+        else:
+            self._port = port
+            self._link = SerialLink(SerialLinkConfig(
+                port=port, baudrate=p('baudrate').value, read_timeout_s=0.0,
+                device='the GNSS receiver'))
+            self._parser = NmeaParser()
         self._freshness = FreshnessTracker(p('fix_timeout_s').value)
         self._rejected = RecentGrowth(p('rejected_window_s').value)
         self._started = time.monotonic()
@@ -102,7 +116,7 @@ class GnssNode(Node):
         self._diagnostics = DiagnosticsPublisher(self)
         self.create_timer(p('poll_period_s').value, self._poll)
         self.create_timer(p('diagnostics_period_s').value, self._report)
-        self.get_logger().info(f'reading NMEA from {port}'
+        self.get_logger().info(f'reading {source} from {self._port}'
                                + (' (simulated receiver)' if self._simulator else ''))
 
     def _poll(self) -> None:
@@ -174,7 +188,8 @@ class GnssNode(Node):
         fresh = self._freshness.is_fresh(now)
         silence = self._freshness.silence_s(now)
         counters = self._parser.counters
-        rejected = self._rejected.update(now, counters.bad_checksum + counters.malformed)
+        rejected = self._rejected.update(
+            now, getattr(counters, 'bad_checksum', 0) + counters.malformed)
         if not fresh:
             self._publish_fix(None)        # the last fix is no longer a position
         if not self._link.connected:
