@@ -36,15 +36,19 @@ class ConvertedScans:
 
 
 class AnalogFrontEnd:
-    """Raw ADC codes of the four channels -> SI values and quality flags."""
+    """Raw ADC codes of the four channels -> SI values and quality flags; the channels in
+    `unflagged` (the speed, when it comes from elsewhere) never flag a sample."""
 
-    def __init__(self, calibrations: Sequence[ChannelCalibration], adc: AdcRange) -> None:
+    def __init__(self, calibrations: Sequence[ChannelCalibration], adc: AdcRange,
+                 unflagged: frozenset[str] = frozenset()) -> None:
         if tuple(c.name for c in calibrations) != CHANNELS:
             raise CalibrationError(f'calibrations must be for {CHANNELS} in that order')
         if any(not np.isfinite(c.gain) or c.gain == 0.0 for c in calibrations):
             raise CalibrationError('every channel gain must be finite and non-zero')
         self.calibrations = tuple(calibrations)
         self.adc = adc
+        self.unflagged = frozenset(unflagged)
+        self._flagged = [j for j, name in enumerate(CHANNELS) if name not in self.unflagged]
 
     def convert(self, codes: np.ndarray) -> ConvertedScans:
         """Codes of shape (n, 4) -> SI; a code at either rail flags that sample."""
@@ -52,8 +56,9 @@ class AnalogFrontEnd:
         volts = self.adc.codes_to_volts(codes)
         si = np.column_stack([c.to_si(volts[:, j]) for j, c in enumerate(self.calibrations)])
         flags = np.zeros(len(codes), np.uint8)
-        flags[self.adc.saturated_codes(codes).any(axis=1)] |= np.uint8(SampleFlag.SATURATED)
-        flags[~np.isfinite(si).all(axis=1)] |= np.uint8(SampleFlag.NON_FINITE)
+        saturated = self.adc.saturated_codes(codes)[:, self._flagged].any(axis=1)
+        flags[saturated] |= np.uint8(SampleFlag.SATURATED)
+        flags[~np.isfinite(si[:, self._flagged]).all(axis=1)] |= np.uint8(SampleFlag.NON_FINITE)
         return ConvertedScans(si, volts, flags)
 
     def with_offsets(self, offsets_v: dict[str, float]) -> AnalogFrontEnd:
@@ -62,7 +67,7 @@ class AnalogFrontEnd:
             ChannelCalibration(c.name, c.gain, offsets_v.get(c.name, c.offset_v))
             for c in self.calibrations
         ]
-        return AnalogFrontEnd(calibrations, self.adc)
+        return AnalogFrontEnd(calibrations, self.adc, self.unflagged)
 
 
 class SimulatedAdc:

@@ -191,7 +191,9 @@ class DaqNode(Node):
                      for c in CHANNELS)
 
     def _build_front_end(self, overrides: dict[str, float] | None = None) -> AnalogFrontEnd:
-        return AnalogFrontEnd(self._calibrations(overrides), AdcRange())
+        external_speed = self.get_parameter('speed.source').value != 'analog'
+        return AnalogFrontEnd(self._calibrations(overrides), AdcRange(),
+                              frozenset({'speed'}) if external_speed else frozenset())
 
     def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
         changed = {p.name: p.value for p in params if p.name.startswith('calibration.')}
@@ -204,7 +206,8 @@ class DaqNode(Node):
         self._front_end = front_end
         source = getattr(self, '_source', None)
         if source is not None and hasattr(source, 'front_end'):
-            source.front_end = AnalogFrontEnd(front_end.calibrations, source.front_end.adc)
+            source.front_end = AnalogFrontEnd(front_end.calibrations, source.front_end.adc,
+                                              front_end.unflagged)
         return SetParametersResult(successful=True)
 
     def _open_source(self) -> SampleSource:
@@ -225,7 +228,8 @@ class DaqNode(Node):
             return BagSource(p('bag.path').value, p('bag.topic').value)
         return ComediSource(p('comedi.device').value, p('comedi.subdevice').value,
                             tuple(p('comedi.channels').value), p('comedi.range_index').value,
-                            p('sample_rate_hz').value, self._front_end.calibrations)
+                            p('sample_rate_hz').value, self._front_end.calibrations,
+                            self._front_end.unflagged)
 
     def _speed_selector(self) -> SpeedSelector:
         source = self.get_parameter('speed.source').value

@@ -152,7 +152,8 @@ class ComediSource(SampleSource):
 
     def __init__(self, device_path: str, subdevice: int, channels: tuple[int, ...],
                  range_index: int, sample_rate_hz: float,
-                 calibrations: tuple[ChannelCalibration, ...]) -> None:
+                 calibrations: tuple[ChannelCalibration, ...],
+                 unflagged: frozenset[str] = frozenset()) -> None:
         from daq_driver.comedi_binding import ComediDevice  # libcomedi is loaded here
 
         if len(channels) != len(CHANNELS):
@@ -161,7 +162,7 @@ class ComediSource(SampleSource):
         self._device = ComediDevice(device_path)
         try:
             adc = self._device.adc_range(subdevice, channels[0], range_index)
-            self.front_end = AnalogFrontEnd(calibrations, adc)
+            self.front_end = AnalogFrontEnd(calibrations, adc, unflagged)
             self._acquisition = self._device.start_timed_acquisition(
                 subdevice, list(channels), range_index, scan_rate_hz=sample_rate_hz)
         except Exception:

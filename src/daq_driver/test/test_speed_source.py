@@ -7,6 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from daq_driver.analog_front_end import CHANNELS, AnalogFrontEnd
+from daq_driver.calibration import AdcRange, ChannelCalibration
 from daq_driver.errors import DaqError
 from daq_driver.sample_flags import SampleFlag
 from daq_driver.speed_source import SpeedSelector
@@ -48,3 +50,16 @@ def test_bad_settings() -> None:
         SpeedSelector('radar', 1.0)
     with pytest.raises(DaqError, match='max age'):
         SpeedSelector('bus', 0.0)
+
+
+def test_an_external_speed_leaves_the_analog_speed_channel_unflagged() -> None:
+    calibrations = [ChannelCalibration(name, 1.0, 0.0) for name in CHANNELS]
+    adc = AdcRange()
+    codes = np.full((2, 4), adc.maxdata // 2)
+    codes[0, 3] = adc.maxdata               # an unconnected speed input at the rail
+    codes[1, 0] = 0                         # the load cell at the rail
+    analog = AnalogFrontEnd(calibrations, adc).convert(codes).flags
+    external = AnalogFrontEnd(calibrations, adc, frozenset({'speed'}))
+    assert analog.tolist() == [SampleFlag.SATURATED, SampleFlag.SATURATED]
+    assert external.convert(codes).flags.tolist() == [0, SampleFlag.SATURATED]
+    assert external.with_offsets({'lateral_force': 0.1}).unflagged == {'speed'}
