@@ -1,7 +1,8 @@
 """The README's topic table is what the running graph offers.
 
-Every node of the graph is started from the install (daq_node on its simulator, the
-RoadWatch driver on a simulated sensor over a pty, the relay on its sim backend). Every
+Every node the truck runs is started from the install (daq_node on its simulator, the
+RoadWatch driver on a simulated sensor over a pty, the relay on its sim backend, the
+vehicle bus and GNSS nodes on their simulated truck and receiver). Every
 topic they publish must be a row of the README's `### Topics` table, with the row's type
 and QoS, and its `ros2 topic echo` example must name that topic.
 """
@@ -17,7 +18,7 @@ from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from roadwatch_driver.simulator import RoadWatchSimulator
 
 from node_processes import interrupt, start, wait_until
-from snowplow_graph import GRAPH
+from snowplow_graph import TRUCK_GRAPH
 from topic_probe import TopicProbe
 from workspace import README
 
@@ -56,10 +57,10 @@ def graph_topics(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list]:
     with RoadWatchSimulator(pavement_temperature_c=-12.0, link_path=link), \
             TopicProbe('topic_table_probe') as probe:
         try:
-            for package, name in GRAPH:
+            for package, name in TRUCK_GRAPH:
                 args = ['--ros-args', '-p', f'port:={link}'] if name == 'roadwatch_node' else []
                 procs.append(start(package, name, *args))
-            names = {name for _, name in GRAPH}
+            names = {name for _, name in TRUCK_GRAPH}
             assert wait_until(lambda: names <= set(probe.node.get_node_names()), 60)
             expected = set(readme_topics()) - NOT_PUBLISHED_BY_DEFAULT
             wait_until(lambda: all(probe.node.get_publishers_info_by_topic(topic)
