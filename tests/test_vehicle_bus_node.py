@@ -39,6 +39,8 @@ class InProcess:
     TopicProbe records what it publishes over DDS."""
 
     def __init__(self, channel: str, probe: TopicProbe) -> None:
+        # timeouts long enough that a loaded machine's scheduling never makes a signal
+        # stale between two frames sent together
         self.probe = probe
         for topic, msg_type in TOPICS.items():
             probe.record(topic, msg_type, DEEP_BEST_EFFORT)
@@ -47,7 +49,10 @@ class InProcess:
         rclpy.init(context=self.context)
         overrides = [Parameter('interface', value='virtual'),
                      Parameter('channel', value=channel), Parameter('simulate', value=False),
-                     Parameter('diagnostics_period_s', value=0.1)]
+                     Parameter('diagnostics_period_s', value=0.1),
+                     *(Parameter(f'{name}.timeout_s', value=STALE_AFTER_S)
+                       for name in ('speed', 'yaw_rate', 'steering_wheel_angle',
+                                    'lateral_acceleration'))]
         self.node = VehicleBusNode(context=self.context, parameter_overrides=overrides)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
@@ -105,6 +110,7 @@ def vdc2(steer: int, yaw: int, lateral: int) -> can.Message:
          0xFF]))
 
 
+STALE_AFTER_S = 0.5
 ZERO_STEER, ZERO_YAW, ZERO_LAT = round(31.374 * 1024), round(3.92 * 8192), round(15.687 * 2048)
 
 
@@ -143,7 +149,7 @@ def test_unavailable_stale_and_bus_off_are_never_numbers(graph: InProcess) -> No
     graph.send(vdc2(ZERO_STEER, ZERO_YAW, ZERO_LAT), ccvs1(0xFF00))      # speed n/a
     assert graph.wait_for(lambda: len(graph.got('/vehicle/twist')) == 1)
     assert math.isnan(graph.got('/vehicle/twist')[0].twist.linear.x)
-    time.sleep(0.15)                                                    # yaw rate goes stale
+    time.sleep(STALE_AFTER_S + 0.05)                    # time passes: the yaw rate goes stale
     graph.send(ccvs1(6400))
     assert graph.wait_for(lambda: len(graph.got('/vehicle/twist')) == 2)
     twist = graph.got('/vehicle/twist')[1]
