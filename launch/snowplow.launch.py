@@ -22,7 +22,7 @@ from snowplow_runtime.respawn import respawn_delay_s
 WORKSPACE = Path(__file__).resolve().parents[1]
 DEFAULT_PARAMS = WORKSPACE / 'config' / 'truck.yaml'
 sys.path.insert(0, str(WORKSPACE / 'scripts'))
-from snowplow_graph import GRAPH  # noqa: E402  (the one list of the graph's nodes)
+from snowplow_graph import TRUCK_GRAPH  # noqa: E402  (the one list of the truck's nodes)
 
 
 def supervised(package: str, name: str, params: LaunchConfiguration, restarts: int = 0) -> list:
@@ -47,5 +47,5 @@ def generate_launch_description() -> LaunchDescription:
             'params_file', default_value=str(DEFAULT_PARAMS),
             description='YAML parameter file of every node of the graph (config/truck.yaml: '
                         'the truck; a node ignores the sections of the others)'),
-        *(entity for package, name in GRAPH for entity in supervised(package, name, params)),
+        *(entity for package, name in TRUCK_GRAPH for entity in supervised(package, name, params)),
     ])

@@ -21,7 +21,7 @@ from snowplow_runtime.node_main import CONFIG_EXIT_CODE
 from snowplow_runtime.respawn import respawn_delay_s
 
 from node_processes import WORKSPACE, interrupt, start
-from snowplow_graph import GRAPH
+from snowplow_graph import TRUCK_GRAPH
 from topic_probe import TopicProbe
 from workspace import readme_executables
 
@@ -52,8 +52,8 @@ def truck_sections() -> dict[str, dict]:
 
 def test_the_graph_is_the_readme_node_table_and_the_truck_file():
     documented = readme_executables('Nodes')
-    assert set(GRAPH) == set(documented) - {('piezo_analysis', 'slip_angle_node')}
-    assert set(truck_sections()) == {name for _, name in GRAPH}
+    assert set(TRUCK_GRAPH) == set(documented) - {('piezo_analysis', 'slip_angle_node')}
+    assert set(truck_sections()) == {name for _, name in TRUCK_GRAPH}
 
 
 def test_the_driver_confirms_crossings_of_the_controllers_line():
@@ -75,7 +75,7 @@ def test_the_launch_file_starts_the_graph_with_the_truck_file():
     description = runpy.run_path(str(LAUNCH_FILE))['generate_launch_description']()
     names = [entity.node_executable for entity in description.entities
              if isinstance(entity, Node)]
-    assert names == [name for _, name in GRAPH]
+    assert names == [name for _, name in TRUCK_GRAPH]
 
 
 class Recorded:
@@ -128,7 +128,7 @@ def test_every_launch_argument_is_described(described):
 def test_the_launch_file_supervises_every_node_of_the_graph(described):
     entities, classes = described
     nodes = [e for e in entities if isinstance(e, classes['Node'])]
-    assert [n.kwargs['executable'] for n in nodes] == [name for _, name in GRAPH]
+    assert [n.kwargs['executable'] for n in nodes] == [name for _, name in TRUCK_GRAPH]
     handlers = [e.args[0] for e in entities if isinstance(e, classes['RegisterEventHandler'])]
     assert [h.kwargs['target_action'] for h in handlers] == nodes
     for node in nodes:
@@ -156,7 +156,8 @@ def test_a_crash_is_restarted_later_each_time_and_a_fatal_configuration_error_ne
     assert handler.kwargs['on_exit'](*exit_event(CONFIG_EXIT_CODE)) is None
 
 
-@pytest.mark.parametrize(('package', 'name'), GRAPH, ids=[name for _, name in GRAPH])
+@pytest.mark.parametrize(('package', 'name'), TRUCK_GRAPH,
+                         ids=[name for _, name in TRUCK_GRAPH])
 def test_every_truck_parameter_is_declared_and_applied(package, name):
     expected = truck_sections()[name]
     overrides = [arg for value in SIMULATED.get(name, []) for arg in ('-p', value)]

@@ -14,9 +14,11 @@ setup(
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/scenarios', glob('scenarios/*.yaml')),
     ],
+    package_data={package_name: ['*.dbc']},
     # the nodes: scripts that catch SIGINT/SIGTERM first (a console_scripts wrapper
     # imports importlib.metadata before it), snowplow_runtime/stop_signals.py
-    scripts=['scripts/daq_node', 'scripts/record', 'scripts/play'],
+    scripts=['scripts/daq_node', 'scripts/record', 'scripts/play', 'scripts/vehicle_bus_node',
+             'scripts/gnss_node'],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='Snowplow friction team',

@@ -5,8 +5,8 @@ counts:
   /roadwatch/pavement_temperature: 57
   /friction/estimate: 1504
   /friction/surface_event: 1
-  /applicator/command: 206
-  /applicator/state: 615
+  /applicator/command: 204
+  /applicator/state: 409
   /diagnostics (controller_node): 40
 decisions:
 - sequence: 4381
@@ -37,12 +37,16 @@ relay_edges:
 - applicator_on: true
   time_s: 14.2
 - applicator_on: false
-  time_s: 38.5
+  time_s: 38.6
 relay_ended_off: true
 alerts:
+- reason: friction_invalid
+  from_s: 1.0
+  to_s: 1.0
+  reports: 1
 - reason: temperature_stale
-  from_s: 10.0
-  to_s: 14.0
+  from_s: 9.0
+  to_s: 13.0
   reports: 5
 - reason: friction_invalid
   from_s: 39.0
