@@ -6,7 +6,7 @@ counts:
   /friction/estimate: 1504
   /friction/surface_event: 1
   /applicator/command: 204
-  /applicator/state: 409
+  /applicator/state: 408
   /diagnostics (controller_node): 40
 decisions:
 - sequence: 4381

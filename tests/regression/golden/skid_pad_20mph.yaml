@@ -6,7 +6,7 @@ counts:
   /friction/estimate: 2238
   /friction/surface_event: 1
   /applicator/command: 296
-  /applicator/state: 601
+  /applicator/state: 592
   /diagnostics (controller_node): 58
 decisions:
 - sequence: 15220
@@ -30,7 +30,7 @@ mu_segments:
   mu_mean: 0.15
 applicator_edges:
 - apply: true
-  time_s: 38.5
+  time_s: 38.6
   reason: apply
   late: true
 - apply: false
@@ -39,13 +39,9 @@ applicator_edges:
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 38.5
+  time_s: 38.65
 - applicator_on: false
-  time_s: 55.9
-- applicator_on: true
-  time_s: 56.0
-- applicator_on: false
-  time_s: 56.95
+  time_s: 56.9
 relay_ended_off: true
 alerts:
 - reason: friction_invalid

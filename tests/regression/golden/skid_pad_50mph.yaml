@@ -6,7 +6,7 @@ counts:
   /friction/estimate: 895
   /friction/surface_event: 1
   /applicator/command: 128
-  /applicator/state: 259
+  /applicator/state: 225
   /diagnostics (controller_node): 25
 decisions:
 - sequence: 6022
@@ -39,7 +39,7 @@ applicator_edges:
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 15.7
+  time_s: 15.6
 - applicator_on: false
   time_s: 23.4
 relay_ended_off: true
