@@ -1,9 +1,10 @@
-"""The README's topic table is what the running graph offers.
+"""The README's topic tables are what the running graph offers.
 
 Every node the truck runs is started from the install (daq_node on its simulator, the
 RoadWatch driver on a simulated sensor over a pty, the relay on its sim backend, the
 vehicle bus and GNSS nodes on their simulated truck and receiver). Every
-topic they publish must be a row of the README's `### Topics` table, with the row's type
+topic they publish must be a row of a `### Topics` table (the README's, or that of
+docs/topics.md for the truck's other inputs and records), with the row's type
 and QoS; its `ros2 topic echo` example must name that topic and a field the message has
 (there is no ros2cli here, so the example is parsed rather than run), and a rate the row
 states is measured on the running graph.
@@ -25,13 +26,15 @@ from roadwatch_driver.simulator import RoadWatchSimulator
 from node_processes import interrupt, start, wait_until
 from snowplow_graph import TRUCK_GRAPH
 from topic_probe import TopicProbe
-from workspace import README
+from workspace import README, WORKSPACE
 
 QOS = {
     'sensor': (ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.VOLATILE),
     'reliable': (ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE),
     'latched': (ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL),
 }
+TOPIC_TABLES = (README, WORKSPACE / 'docs' / 'topics.md')
+"""Where the topic tables are: the README's main one, the rest in docs/topics.md."""
 NOT_PUBLISHED_BY_DEFAULT = {'/clock'}
 """Rows the default graph does not publish (daq_node publish_clock:=false)."""
 ROS_INTERNAL = {'/rosout', '/parameter_events'}
@@ -49,12 +52,16 @@ class Row(NamedTuple):
 
 
 def readme_topics() -> dict[str, Row]:
-    """topic: its row of the README's `### Topics` table."""
-    section = re.search(r'^### Topics\n(.*?)(?=^#)', README.read_text(), flags=re.S | re.M)
-    assert section is not None, 'README has no "### Topics" section'
-    rows = re.findall(r'^\| `(/[^`]+)` \| `([^`]+)` \| ([^|]+) \| (\w+) \| `([^`]+)` \|$',
-                      section.group(1), flags=re.M)
-    assert rows, 'the Topics table has no rows'
+    """topic: its row of the `### Topics` tables of the README and docs/topics.md."""
+    rows = []
+    for document in TOPIC_TABLES:
+        section = re.search(r'^### Topics\n(.*?)(?=^#|\Z)', document.read_text(),
+                            flags=re.S | re.M)
+        assert section is not None, f'{document.name} has no "### Topics" section'
+        found = re.findall(r'^\| `(/[^`]+)` \| `([^`]+)` \| ([^|]+) \| (\w+) \| `([^`]+)` \|$',
+                           section.group(1), flags=re.M)
+        assert found, f'the Topics table of {document.name} has no rows'
+        rows += found
     return {topic: Row(msg_type, rate.strip(), qos, example)
             for topic, msg_type, rate, qos, example in rows}
 
