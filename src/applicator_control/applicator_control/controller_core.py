@@ -20,7 +20,6 @@ Times are the node's clock in seconds.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
 import math
 
 from applicator_control.application_timing import ApplicationScheduler, TimingConfig
@@ -32,14 +31,7 @@ from applicator_control.control_law import (
 )
 from applicator_control.errors import ConfigurationError, InvalidInputError
 from applicator_control.rate_table import RateEntry
-
-
-class FrictionDecision(Enum):
-    """The change detector's decision (friction_msgs/FrictionDecision.DECISION_*)."""
-
-    UNKNOWN = 0
-    HIGH = 1
-    LOW = 2
+from snowplow_runtime.friction_decision import FrictionDecision
 
 
 @dataclass(frozen=True)

@@ -10,17 +10,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from enum import Enum
 
 import numpy as np
 
-
-class Decision(Enum):
-    """friction_msgs/FrictionDecision.DECISION_*"""
-
-    UNKNOWN = 0
-    HIGH = 1
-    LOW = 2
+from snowplow_runtime.friction_decision import FrictionDecision as Decision
 
 
 @dataclass(frozen=True)
