@@ -29,12 +29,7 @@ from sensor_msgs.msg import Temperature
 
 from applicator_control.application_timing import TimingConfig
 from applicator_control.control_law import ControlLawConfig, SpotTreatmentControlLaw
-from applicator_control.controller_core import (
-    Command,
-    ControllerCore,
-    Freshness,
-    FrictionDecision,
-)
+from applicator_control.controller_core import Command, ControllerCore, Freshness
 from applicator_control.errors import (
     ApplicatorControlError,
     ConfigurationError,
@@ -49,6 +44,7 @@ from friction_msgs.msg import (
 )
 from friction_msgs.msg import FrictionDecision as FrictionDecisionMsg
 from snowplow_runtime.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
+from snowplow_runtime.friction_decision import FrictionDecision
 from snowplow_runtime.node_main import run_node
 from snowplow_runtime.units import fahrenheit_to_celsius
 
