@@ -11,8 +11,9 @@ a namespace (``/plow/filter_node``). Parameters may be nested mappings or dotted
 - ``steering_compensation_node``: the fields of ``SteeringCompensationConfig``;
 - ``change_detector_node``: the fields of ``ChangeDetectorConfig``.
 
-Other nodes are ignored. Unknown parameters in these nodes raise ``ConfigError``, except
-the ROS built-ins in ``ROS_PARAMETERS`` and any names passed as ``ignored``.
+Other nodes are ignored (``unknown_sections`` names them). Unknown parameters in these
+nodes raise ``ConfigError``, except the ROS built-ins in ``ROS_PARAMETERS`` and any names
+passed as ``ignored``.
 """
 
 from collections.abc import Collection, Mapping
@@ -28,6 +29,7 @@ from friction_sensing.pipeline_config import PipelineConfig
 FILTER_NODE = 'filter_node'
 STEERING_NODE = 'steering_compensation_node'
 DETECTOR_NODE = 'change_detector_node'
+NODES = (FILTER_NODE, STEERING_NODE, DETECTOR_NODE)
 WILDCARDS = ('/**', '**')
 ROS_PARAMETERS = frozenset({'use_sim_time'})
 PIPELINE_SECTIONS = ('friction', 'validity', 'low_speed_smoothing')
@@ -35,6 +37,11 @@ PIPELINE_SECTIONS = ('friction', 'validity', 'low_speed_smoothing')
 
 def load_pipeline_config(path: str | Path, ignored: Collection[str] = ()) -> PipelineConfig:
     """Read a ROS 2 parameters file and return the validated pipeline configuration."""
+    return pipeline_config_from_parameters(read_parameters_file(path), ignored)
+
+
+def read_parameters_file(path: str | Path) -> object:
+    """The parsed YAML document of a parameters file."""
     try:
         text = Path(path).read_text(encoding='utf-8')
     except OSError as error:
@@ -43,7 +50,18 @@ def load_pipeline_config(path: str | Path, ignored: Collection[str] = ()) -> Pip
         document = yaml.safe_load(text)
     except yaml.YAMLError as error:
         raise ConfigError(f'parameters file {path} is not valid YAML: {error}') from None
-    return pipeline_config_from_parameters(document, ignored)
+    return document
+
+
+def unknown_sections(document: object) -> list[str]:
+    """The sections of a parameters document that name none of the pipeline's nodes."""
+    if not isinstance(document, Mapping):
+        return []
+    return [
+        str(name)
+        for name in document
+        if str(name) not in WILDCARDS and _node_name(name) not in NODES
+    ]
 
 
 def pipeline_config_from_parameters(
@@ -60,11 +78,8 @@ def pipeline_config_from_parameters(
         if str(name) in WILDCARDS:
             common.update(parameters)
         else:
-            nodes.setdefault(str(name).rstrip('/').split('/')[-1], {}).update(parameters)
-    merged = {
-        node: _nest({**common, **nodes.get(node, {})}, skip)
-        for node in (FILTER_NODE, STEERING_NODE, DETECTOR_NODE)
-    }
+            nodes.setdefault(_node_name(name), {}).update(parameters)
+    merged = {node: _nest({**common, **nodes.get(node, {})}, skip) for node in NODES}
     rates = {node: p.pop('sample_rate_hz') for node, p in merged.items() if 'sample_rate_hz' in p}
     if len(set(rates.values())) > 1:
         raise ConfigError(f'sample_rate_hz differs between nodes: {rates}')
@@ -81,6 +96,11 @@ def pipeline_config_from_parameters(
     if rates:
         top['sample_rate_hz'] = next(iter(rates.values()))
     return _build(PipelineConfig, top, '')
+
+
+def _node_name(section: object) -> str:
+    """``/plow/filter_node`` -> ``filter_node``."""
+    return str(section).rstrip('/').split('/')[-1]
 
 
 def _ros_parameters(name: str, section: object) -> dict[str, object]:
