@@ -1,4 +1,4 @@
-"""The offline command: CSV round trip, plot and input errors."""
+"""The offline command: CSV and bag input, plot, and one-line errors for bad input."""
 
 from pathlib import Path
 import subprocess
@@ -7,7 +7,11 @@ import sys
 import numpy as np
 import pytest
 
-from friction_sensing.offline import main
+from daq_driver import scenario_export
+from friction_sensing.offline import main, write_output_csv
+from friction_sensing.pipeline import PipelineOutput
+
+from node_processes import executable
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 PARAMS = PACKAGE_ROOT / 'config' / 'friction.yaml'
@@ -148,3 +152,266 @@ def test_bad_parameters_file_and_missing_input_exit_with_code_2(tmp_path, capsys
         == 2
     )
     assert 'cannot read input file' in capsys.readouterr().err
+
+
+HEADER = 'time_s,lateral_force_n,lateral_accel_mps2,vertical_accel_mps2,speed_mps'
+GOOD_ROW = '0.0025,1200.0,0.0,9.81,12.0'
+
+
+def run_installed(*args: str) -> subprocess.CompletedProcess:
+    """The installed ``offline`` executable, as ``ros2 run friction_sensing offline``."""
+    path = executable('friction_sensing', 'offline')
+    assert path.is_file(), f'{path} is not installed: run scripts/setup.sh'
+    return subprocess.run(
+        [str(path), *args], capture_output=True, text=True, timeout=120, check=False
+    )
+
+
+def run_main(capsys, params, source, target) -> tuple[int, str]:
+    code = main(['--params-file', str(params), '--input', str(source), '--output', str(target)])
+    return code, capsys.readouterr().err
+
+
+def rows(count: int, row: str = GOOD_ROW) -> str:
+    return ''.join(f'{row}\n' for _ in range(count))
+
+
+def test_binary_file_is_a_one_line_error_of_the_installed_command(tmp_path):
+    source, target = tmp_path / 'run.csv', tmp_path / 'out.csv'
+    source.write_bytes(b'\x89PNG\r\n\x1a\n' + bytes(range(256)) * 64)
+    result = run_installed(
+        '--params-file', str(PARAMS), '--input', str(source), '--output', str(target)
+    )
+    assert result.returncode == 2
+    assert result.stderr == (
+        f'offline: error: input file {source} is not a UTF-8 text CSV file '
+        '(byte 0x89 at offset 0)\n'
+    )
+    assert not target.exists()
+
+
+def test_rows_with_a_missing_field_name_the_first_bad_line_in_one_line(tmp_path):
+    source, target = tmp_path / 'run.csv', tmp_path / 'out.csv'
+    source.write_text(HEADER + '\n' + rows(3) + rows(2000, '0.0025,1200.0,0.0,9.81'))
+    result = run_installed(
+        '--params-file', str(PARAMS), '--input', str(source), '--output', str(target)
+    )
+    assert result.returncode == 2
+    assert result.stderr == (
+        f'offline: error: input file {source}: line 5 has 4 fields, the header has 5\n'
+    )
+    assert not target.exists()
+
+
+def test_header_only_csv_is_an_error_without_numpy_warnings(tmp_path):
+    source, target = tmp_path / 'run.csv', tmp_path / 'out.csv'
+    source.write_text(HEADER + '\n')
+    result = run_installed(
+        '--params-file', str(PARAMS), '--input', str(source), '--output', str(target)
+    )
+    assert result.returncode == 2
+    assert result.stderr == f'offline: error: input file {source} has a header but no samples\n'
+    assert not target.exists()
+
+
+def test_parameters_file_naming_no_pipeline_node_is_an_error(tmp_path):
+    params, source, target = tmp_path / 'p.yaml', tmp_path / 'run.csv', tmp_path / 'out.csv'
+    params.write_text('fiter_node:\n  ros__parameters:\n    filter_type: butterworth\n')
+    write_run(source, seconds=1.0)
+    result = run_installed(
+        '--params-file', str(params), '--input', str(source), '--output', str(target)
+    )
+    assert result.returncode == 2
+    assert result.stderr == (
+        f'offline: error: parameters file {params} has no section of the friction pipeline '
+        '(found: fiter_node; known: /**, filter_node, steering_compensation_node, '
+        'change_detector_node)\n'
+    )
+    assert not target.exists()
+
+
+def test_unknown_section_beside_a_known_one_is_a_warning_naming_both(tmp_path, capsys):
+    params, source, target = tmp_path / 'p.yaml', tmp_path / 'run.csv', tmp_path / 'out.csv'
+    params.write_text(
+        PARAMS.read_text(encoding='utf-8')
+        + 'change_detectr_node:\n  ros__parameters:\n    mu_threshold: 0.5\n'
+    )
+    write_run(source, seconds=1.0)
+    code, err = run_main(capsys, params, source, target)
+    assert code == 0
+    assert err == (
+        f"offline: warning: parameters file {params}: section 'change_detectr_node' is not "
+        'a node of the friction pipeline (/**, filter_node, steering_compensation_node, '
+        'change_detector_node); it is ignored\n'
+    )
+    assert target.exists()
+
+
+@pytest.mark.parametrize(
+    ('content', 'message'),
+    [
+        (b'', 'input file {source} is empty'),
+        (b'\n \n', 'input file {source} is empty'),
+        (
+            f'{HEADER}\n{GOOD_ROW}\n0.005,1200.0,0.0,9.81,fast\n'.encode(),
+            "input file {source}: line 3, column speed_mps: 'fast' is not a number",
+        ),
+        (
+            f'{HEADER}\n{GOOD_ROW}\n{GOOD_ROW},7\n'.encode(),
+            'input file {source}: line 3 has 6 fields, the header has 5',
+        ),
+        (
+            f'{HEADER},flags\n{GOOD_ROW},0\n{GOOD_ROW},2.5\n'.encode(),
+            'input file {source}: sample 2: flags 2.5 is not an integer 0-255',
+        ),
+        (
+            f'{HEADER}\n{GOOD_ROW}\x00\n'.encode(),
+            'input file {source} is not a text CSV file (it holds NUL bytes)',
+        ),
+    ],
+    ids=['empty', 'blank', 'non-numeric', 'extra-field', 'bad-flags', 'nul'],
+)
+def test_bad_input_gives_one_line_and_exit_code_2(tmp_path, capsys, content, message):
+    source, target = tmp_path / 'run.csv', tmp_path / 'out.csv'
+    source.write_bytes(content)
+    code, err = run_main(capsys, PARAMS, source, target)
+    assert (code, err) == (2, f'offline: error: {message.format(source=source)}\n')
+    assert not target.exists()
+
+
+def test_empty_parameters_file_is_an_error(tmp_path, capsys):
+    params, source = tmp_path / 'empty.yaml', tmp_path / 'run.csv'
+    params.write_bytes(b'')
+    write_run(source, seconds=1.0)
+    code, err = run_main(capsys, params, source, tmp_path / 'out.csv')
+    assert (code, err) == (
+        2,
+        'offline: error: parameters file must map node names to {ros__parameters: ...}\n',
+    )
+
+
+def test_crlf_line_ends_and_a_byte_order_mark_give_the_same_output(tmp_path, capsys):
+    plain = tmp_path / 'plain.csv'
+    write_run(plain, seconds=3.0)
+    text = plain.read_bytes()
+    outputs = []
+    for name, content in (
+        ('plain', text),
+        ('crlf', text.replace(b'\n', b'\r\n')),
+        ('bom', b'\xef\xbb\xbf' + text),
+    ):
+        source, target = tmp_path / f'{name}.csv', tmp_path / f'{name}.out.csv'
+        source.write_bytes(content)
+        assert run_main(capsys, PARAMS, source, target) == (0, '')
+        outputs.append(target.read_bytes())
+    assert outputs[0].count(b'\n') == 1 + int(3.0 * FS)
+    assert outputs[1] == outputs[0] and outputs[2] == outputs[0]
+
+
+def test_exponents_spaces_and_blank_lines_read_as_float_does(tmp_path, capsys):
+    source, target, reference = tmp_path / 'odd.csv', tmp_path / 'o.csv', tmp_path / 'r.csv'
+    write_run(reference, seconds=2.0, extra=False)
+    lines = reference.read_text().splitlines()
+    odd = [lines[0]]
+    for i, line in enumerate(lines[1:]):
+        fields = line.split(',')
+        if i % 7 == 0:
+            fields[1] = f'{float(fields[1]):e}'
+        if i % 11 == 0:
+            fields[2] = f' {fields[2]} '
+        odd.append(','.join(fields))
+        if i % 100 == 0:
+            odd.append('')
+    source.write_text('\n'.join(odd) + '\n')
+    assert run_main(capsys, PARAMS, source, target) == (0, '')
+    expected = tmp_path / 'expected.csv'
+    rows_ = [lines[0]] + [
+        ','.join(f'{float(x):.17g}' for x in line.split(',')) for line in odd[1:] if line
+    ]
+    expected.write_text('\n'.join(rows_) + '\n')
+    assert run_main(capsys, PARAMS, expected, tmp_path / 'e.csv') == (0, '')
+    assert target.read_bytes() == (tmp_path / 'e.csv').read_bytes()
+
+
+def test_output_rows_are_printf_formatted(tmp_path):
+    time_s = np.array([0.0, 1.0000005, 123456.25, -0.0])
+    output = PipelineOutput(
+        np.zeros(4),
+        np.array([0.5, np.inf, np.nan, -1e-9]),
+        np.zeros(4),
+        np.array([0, 1, 1, 0], np.uint8),
+        np.array([True, True, False, True]),
+        [],
+    )
+    target = tmp_path / 'out.csv'
+    write_output_csv(target, time_s, output)
+    assert target.read_text() == (
+        'time_s,mu,low_friction\n'
+        f'{0.0:.6f},0.500000,0\n{1.0000005:.6f},inf,1\n123456.250000,nan,1\n-0.000000,-0.000000,0\n'
+    )
+
+
+@pytest.fixture(scope='module')
+def simulated_drive(tmp_path_factory):
+    """25 s of the dry-ice-dry drive at 30 mph, as CSV and as MCAP, from ``simulate``."""
+    folder = tmp_path_factory.mktemp('drive')
+    csv_path, bag_path = folder / 'drive.csv', folder / 'drive_bag'
+    assert (
+        scenario_export.main(
+            [
+                '--scenario',
+                'dry_ice_dry_30mph',
+                '--duration',
+                '25',
+                '--output-csv',
+                str(csv_path),
+                '--output-bag',
+                str(bag_path),
+            ]
+        )
+        == 0
+    )
+    return csv_path, bag_path
+
+
+def test_bag_and_csv_of_one_drive_give_the_same_output(simulated_drive, tmp_path, capsys):
+    csv_path, bag_path = simulated_drive
+    outputs = {}
+    for name, source in (
+        ('csv', csv_path),
+        ('dir', bag_path),
+        ('mcap', next(bag_path.glob('*.mcap'))),
+    ):
+        target = tmp_path / f'{name}.out.csv'
+        assert run_main(capsys, PARAMS, source, target) == (0, '')
+        outputs[name] = np.genfromtxt(target, delimiter=',', skip_header=1)
+    assert outputs['csv'].shape == (int(25 * FS), 3)
+    np.testing.assert_array_equal(outputs['dir'], outputs['mcap'])
+    # the CSV holds 9 significant digits, the bag the doubles: mu agrees to the 6th decimal
+    np.testing.assert_allclose(outputs['dir'][:, :2], outputs['csv'][:, :2], atol=2e-6)
+    np.testing.assert_array_equal(outputs['dir'][:, 2], outputs['csv'][:, 2])
+    assert set(outputs['dir'][:, 2]) == {0.0, 1.0}  # the drive crosses the ice and back
+
+
+def test_bag_without_wheel_samples_topic_is_a_one_line_error(simulated_drive, tmp_path, capsys):
+    _, bag_path = simulated_drive
+    code, err = (
+        main(
+            [
+                '--params-file',
+                str(PARAMS),
+                '--input',
+                str(bag_path),
+                '--topic',
+                '/nothing',
+                '--output',
+                str(tmp_path / 'o.csv'),
+            ]
+        ),
+        capsys.readouterr().err,
+    )
+    assert code == 2
+    assert err == (
+        f"offline: error: bag {bag_path} has no topic '/nothing'; "
+        "WheelSamples topics: ['/friction_wheel/samples']\n"
+    )
