@@ -1,11 +1,16 @@
 """Throughput of the friction pipeline on 10 minutes of synthetic 400 Hz data.
 
-Prints samples/s for the pipeline alone (per filter type) and for the offline command
-(CSV read, pipeline, CSV write). Run: python bench/offline_throughput.py
+Prints samples/s for the pipeline alone (per filter type), for the CSV reading and
+writing alone, and for the offline command end to end (CSV in, CSV out), each over
+``--repeat`` runs. One core: ``taskset -c 0 python bench/offline_throughput.py``.
+``--write-csv PATH`` only writes the synthetic run, as input for timing the installed
+command from outside.
 """
 
+import argparse
 from dataclasses import replace
 from pathlib import Path
+import statistics
 import sys
 import tempfile
 import time
@@ -15,12 +20,17 @@ from scipy.signal import butter, sosfilt
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from friction_sensing.offline import main, run_pipeline
+from friction_sensing.offline import (
+    DEFAULT_BATCH_SIZE,
+    main,
+    read_input_csv,
+    run_pipeline,
+    write_output_csv,
+)
 from friction_sensing.pipeline_config import FILTER_TYPES, FilterConfig, PipelineConfig
 
 SAMPLE_RATE_HZ = 400.0
 DURATION_S = 600.0
-BATCH = 4096
 
 
 def synthetic_run(seed: int = 0) -> dict[str, np.ndarray]:
@@ -48,43 +58,78 @@ def synthetic_run(seed: int = 0) -> dict[str, np.ndarray]:
     }
 
 
-def main_bench() -> None:
+def write_csv(path: Path, columns: dict[str, np.ndarray]) -> None:
+    names = list(columns)
+    np.savetxt(
+        path,
+        np.column_stack([columns[c] for c in names]),
+        delimiter=',',
+        header=','.join(names),
+        comments='',
+        fmt='%.6f',
+    )
+
+
+def rate(label: str, n: int, seconds: list[float]) -> None:
+    runs = ', '.join(f'{n / s:,.0f}' for s in seconds)
+    print(f'{label:28s}: {n / statistics.median(seconds):12,.0f} samples/s (median; runs: {runs})')
+
+
+def timed(function, repeat: int) -> list[float]:
+    seconds = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        function()
+        seconds.append(time.perf_counter() - start)
+    return seconds
+
+
+def main_bench(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--repeat', type=int, default=3, help='runs of each measurement')
+    parser.add_argument('--write-csv', type=Path, help='only write the synthetic run here')
+    args = parser.parse_args(argv)
     columns = synthetic_run()
+    if args.write_csv:
+        write_csv(args.write_csv, columns)
+        return
     n = columns['time_s'].shape[0]
     for filter_type in FILTER_TYPES:
         config = replace(PipelineConfig(), filter=FilterConfig(filter_type=filter_type))
-        start = time.perf_counter()
-        run_pipeline(config, columns, BATCH)
-        elapsed = time.perf_counter() - start
-        print(f'pipeline {filter_type:12s}: {n / elapsed:12,.0f} samples/s')
+        rate(
+            f'pipeline {filter_type}',
+            n,
+            timed(
+                lambda config=config: run_pipeline(config, columns, DEFAULT_BATCH_SIZE),
+                args.repeat,
+            ),
+        )
     params = Path(__file__).resolve().parents[1] / 'config' / 'friction.yaml'
     with tempfile.TemporaryDirectory() as folder:
-        source = Path(folder) / 'run.csv'
-        names = list(columns)
-        np.savetxt(
-            source,
-            np.column_stack([columns[c] for c in names]),
-            delimiter=',',
-            header=','.join(names),
-            comments='',
-            fmt='%.6f',
+        source, target = Path(folder) / 'run.csv', Path(folder) / 'out.csv'
+        write_csv(source, columns)
+        output = run_pipeline(PipelineConfig(), columns, DEFAULT_BATCH_SIZE)
+        rate('read CSV', n, timed(lambda: read_input_csv(source), args.repeat))
+        rate(
+            'write CSV',
+            n,
+            timed(lambda: write_output_csv(target, columns['time_s'], output), args.repeat),
         )
-        start = time.perf_counter()
-        code = main(
-            [
-                '--params-file',
-                str(params),
-                '--input',
-                str(source),
-                '--output',
-                str(Path(folder) / 'out.csv'),
-            ]
+        argv_offline = [
+            '--params-file',
+            str(params),
+            '--input',
+            str(source),
+            '--output',
+            str(target),
+        ]
+        codes = []
+        rate(
+            'offline command end to end',
+            n,
+            timed(lambda: codes.append(main(argv_offline)), args.repeat),
         )
-        elapsed = time.perf_counter() - start
-    print(
-        f'offline command (exit {code}): {n / elapsed:12,.0f} samples/s '
-        f'({n} samples, {elapsed:.2f} s)'
-    )
+        print(f'offline command exit codes: {codes} ({n} samples per run)')
 
 
 if __name__ == '__main__':

@@ -47,6 +47,7 @@ FLAGS_COLUMN = 'flags'
 OUTPUT_COLUMNS = ('time_s', 'mu', 'low_friction')
 BAG_SUFFIXES = ('.mcap', '.db3')
 EXIT_USAGE = 2
+DEFAULT_BATCH_SIZE = 65536
 _ARRAY_FIELDS = ('filtered_force_n', 'mu', 'mu_sigma', 'low_friction', 'valid')
 _OUTPUT_ROW = '%.6f,%.6f,%d\n'
 _BAG_COLUMNS = (*INPUT_COLUMNS[1:], FLAGS_COLUMN)  # RecordedBatch fields
@@ -76,7 +77,7 @@ def read_input_csv(path: str | Path) -> dict[str, np.ndarray]:
             ) from None
     if b'\0' in data:
         raise InputDataError(f'input file {path} is not a text CSV file (it holds NUL bytes)')
-    if not data.strip():
+    if not data or data.isspace():
         raise InputDataError(f'input file {path} is empty')
     if b'\r' in data:
         data = data.replace(b'\r\n', b'\n').replace(b'\r', b'\n')
@@ -85,7 +86,7 @@ def read_input_csv(path: str | Path) -> dict[str, np.ndarray]:
     missing = [column for column in INPUT_COLUMNS if column not in names]
     if missing:
         raise InputDataError(f'input file {path} lacks column(s): {", ".join(missing)}')
-    if not body.strip():
+    if not body or body.isspace():
         raise InputDataError(f'input file {path} has a header but no samples')
     wanted = list(INPUT_COLUMNS) + ([FLAGS_COLUMN] if FLAGS_COLUMN in names else [])
     try:
@@ -207,7 +208,9 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument('--topic', default='', help='WheelSamples topic of a bag input')
     parser.add_argument('--output', required=True, help='output CSV')
     parser.add_argument('--plot', help='optional PNG plot')
-    parser.add_argument('--batch-size', type=int, default=4096, help='samples per batch')
+    parser.add_argument(
+        '--batch-size', type=int, default=DEFAULT_BATCH_SIZE, help='samples per batch'
+    )
     return parser
 
 
