@@ -3,8 +3,9 @@
 The fast path parses plain decimals (``-12.345``) of at most 16 digits on each side of
 the point with integer arithmetic on whole columns, and divides by a power of ten once,
 so each value is the correctly rounded double that ``float()`` gives. Fields it cannot
-take (exponents, ``nan``, spaces) go through ``float()``; a file with empty fields, blank
-lines or rows of the wrong length is read line by line, and a bad line is named.
+take (exponents, ``nan``, spaces) go through ``float()``; a part with empty fields, blank
+lines or rows of the wrong length is read line by line, and a bad line is named. The file
+is parsed a megabyte of whole lines at a time (bounded memory, arrays that stay in cache).
 """
 
 from collections.abc import Sequence
@@ -22,6 +23,7 @@ _KEEP = np.array([(2**64 - 1) << (8 * (8 - n)) & (2**64 - 1) for n in range(9)],
 _POW10_INT = 10 ** np.arange(19, dtype=np.uint64)
 _POW10 = 10.0 ** np.arange(19)
 _EXACT = 2**53
+_CHUNK_BYTES = 1 << 20  # parsed at a time: bounded memory, arrays in cache
 _MAX_DIGITS = 16
 _MAX_TOTAL_DIGITS = 18
 
@@ -36,10 +38,18 @@ def parse_table(
     """
     if not body.endswith(b'\n'):
         body += b'\n'
-    table = _parse_clean(body, len(names), usecols)
-    if table is None:
-        table = _parse_lines(body, names, usecols, first_line)
-    return table
+    tables = []
+    start = 0
+    while start < len(body):
+        end = body.find(b'\n', start + _CHUNK_BYTES - 1) + 1 or len(body)
+        chunk = body[start:end]
+        table = _parse_clean(chunk, len(names), usecols)
+        if table is None:
+            table = _parse_lines(chunk, names, usecols, first_line)
+        tables.append(table)
+        first_line += chunk.count(b'\n')
+        start = end
+    return np.concatenate(tables)
 
 
 def _parse_clean(body: bytes, width: int, usecols: Sequence[int]) -> np.ndarray | None:

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from friction_sensing import numeric_csv
 from friction_sensing.errors import InputDataError
 from friction_sensing.numeric_csv import parse_table
 
@@ -50,3 +51,17 @@ def test_a_bad_row_is_named_by_its_line(body, message):
     with pytest.raises(InputDataError) as raised:
         parse_table(body, NAMES, [0, 1, 2, 3], first_line=10)
     assert str(raised.value) == message
+
+
+def test_parts_of_a_few_lines_give_the_same_table_and_line_numbers(monkeypatch):
+    texts = [repr(float(v)) for v in values(1)[:4000]]
+    body = ''.join(','.join(texts[i : i + 4]) + '\n' for i in range(0, len(texts), 4))
+    whole = parse_table(body.encode(), NAMES, [0, 1, 2, 3], first_line=2)
+    monkeypatch.setattr(numeric_csv, '_CHUNK_BYTES', 100)
+    parts = parse_table(body.encode(), NAMES, [0, 1, 2, 3], first_line=2)
+    np.testing.assert_array_equal(parts.view(np.int64), whole.view(np.int64))
+    lines = body.splitlines()
+    lines[700] = '1,2,,4'  # an empty field: that part is read line by line
+    lines[900] = '1,2,3'
+    with pytest.raises(InputDataError, match=r'^line 902 has 3 fields, the header has 4$'):
+        parse_table(('\n'.join(lines) + '\n').encode(), NAMES, [0, 1, 2, 3], first_line=2)
