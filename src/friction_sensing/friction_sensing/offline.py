@@ -225,10 +225,10 @@ def load_config(path: str) -> PipelineConfig:
             f'parameters file {path} has no section of the friction pipeline '
             f'(found: {", ".join(unknown) or "none"}; known: {known})'
         )
-    for name in unknown:
+    if unknown:
         sys.stderr.write(
-            f'offline: warning: parameters file {path}: section {name!r} is not a node of '
-            f'the friction pipeline ({known}); it is ignored\n'
+            f'offline: warning: parameters file {path}: ignored section(s) '
+            f'{", ".join(unknown)}: not nodes of the friction pipeline ({known})\n'
         )
     return pipeline_config_from_parameters(document)
 

@@ -230,19 +230,20 @@ def test_parameters_file_naming_no_pipeline_node_is_an_error(tmp_path):
     assert not target.exists()
 
 
-def test_unknown_section_beside_a_known_one_is_a_warning_naming_both(tmp_path, capsys):
+def test_unknown_sections_beside_known_ones_are_one_warning_naming_them(tmp_path, capsys):
     params, source, target = tmp_path / 'p.yaml', tmp_path / 'run.csv', tmp_path / 'out.csv'
     params.write_text(
         PARAMS.read_text(encoding='utf-8')
         + 'change_detectr_node:\n  ros__parameters:\n    mu_threshold: 0.5\n'
+        + '/plow/daq_node:\n  ros__parameters:\n    source: csv\n'
     )
     write_run(source, seconds=1.0)
     code, err = run_main(capsys, params, source, target)
     assert code == 0
     assert err == (
-        f"offline: warning: parameters file {params}: section 'change_detectr_node' is not "
-        'a node of the friction pipeline (/**, filter_node, steering_compensation_node, '
-        'change_detector_node); it is ignored\n'
+        f'offline: warning: parameters file {params}: ignored section(s) '
+        'change_detectr_node, /plow/daq_node: not nodes of the friction pipeline '
+        '(/**, filter_node, steering_compensation_node, change_detector_node)\n'
     )
     assert target.exists()
 
