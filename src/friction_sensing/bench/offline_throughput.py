@@ -70,18 +70,25 @@ def write_csv(path: Path, columns: dict[str, np.ndarray]) -> None:
     )
 
 
-def rate(label: str, n: int, seconds: list[float]) -> None:
-    runs = ', '.join(f'{n / s:,.0f}' for s in seconds)
-    print(f'{label:28s}: {n / statistics.median(seconds):12,.0f} samples/s (median; runs: {runs})')
+def rate(label: str, n: int, runs: list[tuple[float, float]]) -> None:
+    """Samples/s over the wall clock and over this process's CPU time, median of the runs
+    (the wall figure is the one that counts on an idle core; the CPU figure is less moved
+    by other processes on a shared one)."""
+    wall = ', '.join(f'{n / w:,.0f}' for w, _ in runs)
+    print(
+        f'{label:28s}: {n / statistics.median(w for w, _ in runs):10,.0f} samples/s wall, '
+        f'{n / statistics.median(c for _, c in runs):10,.0f} per CPU second (wall runs: {wall})'
+    )
 
 
-def timed(function, repeat: int) -> list[float]:
-    seconds = []
+def timed(function, repeat: int) -> list[tuple[float, float]]:
+    """(wall, CPU) seconds of each of ``repeat`` calls."""
+    runs = []
     for _ in range(repeat):
-        start = time.perf_counter()
+        wall, cpu = time.perf_counter(), time.process_time()
         function()
-        seconds.append(time.perf_counter() - start)
-    return seconds
+        runs.append((time.perf_counter() - wall, time.process_time() - cpu))
+    return runs
 
 
 def main_bench(argv: list[str] | None = None) -> None:
