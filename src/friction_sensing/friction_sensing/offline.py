@@ -114,8 +114,11 @@ def _flags(path: str | Path, flags: np.ndarray) -> np.ndarray:
 def read_input_bag(path: str | Path, topic: str = '') -> dict[str, np.ndarray]:
     """The friction_msgs/WheelSamples of a bag as input columns; a sample's time is its
     message's stamp plus its index over the sample rate."""
-    from daq_driver.bag_io import read_wheel_samples
-    from daq_driver.errors import DaqError
+    try:
+        from daq_driver.bag_io import read_wheel_samples
+        from daq_driver.errors import DaqError
+    except ImportError as error:
+        raise InputDataError(f'reading bag {path} needs daq_driver and rosbags: {error}') from None
 
     parts: dict[str, list[np.ndarray]] = {column: [] for column in ('time_s', *_BAG_COLUMNS)}
     try:

@@ -158,10 +158,11 @@ HEADER = 'time_s,lateral_force_n,lateral_accel_mps2,vertical_accel_mps2,speed_mp
 GOOD_ROW = '0.0025,1200.0,0.0,9.81,12.0'
 
 
-def run_installed(*args: str) -> subprocess.CompletedProcess:
+def run_installed(params, source, target) -> subprocess.CompletedProcess:
     """The installed ``offline`` executable, as ``ros2 run friction_sensing offline``."""
     path = executable('friction_sensing', 'offline')
     assert path.is_file(), f'{path} is not installed: run scripts/setup.sh'
+    args = ['--params-file', str(params), '--input', str(source), '--output', str(target)]
     return subprocess.run(
         [str(path), *args], capture_output=True, text=True, timeout=120, check=False
     )
@@ -179,9 +180,7 @@ def rows(count: int, row: str = GOOD_ROW) -> str:
 def test_binary_file_is_a_one_line_error_of_the_installed_command(tmp_path):
     source, target = tmp_path / 'run.csv', tmp_path / 'out.csv'
     source.write_bytes(b'\x89PNG\r\n\x1a\n' + bytes(range(256)) * 64)
-    result = run_installed(
-        '--params-file', str(PARAMS), '--input', str(source), '--output', str(target)
-    )
+    result = run_installed(PARAMS, source, target)
     assert result.returncode == 2
     assert result.stderr == (
         f'offline: error: input file {source} is not a UTF-8 text CSV file '
@@ -193,9 +192,7 @@ def test_binary_file_is_a_one_line_error_of_the_installed_command(tmp_path):
 def test_rows_with_a_missing_field_name_the_first_bad_line_in_one_line(tmp_path):
     source, target = tmp_path / 'run.csv', tmp_path / 'out.csv'
     source.write_text(HEADER + '\n' + rows(3) + rows(2000, '0.0025,1200.0,0.0,9.81'))
-    result = run_installed(
-        '--params-file', str(PARAMS), '--input', str(source), '--output', str(target)
-    )
+    result = run_installed(PARAMS, source, target)
     assert result.returncode == 2
     assert result.stderr == (
         f'offline: error: input file {source}: line 5 has 4 fields, the header has 5\n'
@@ -206,9 +203,7 @@ def test_rows_with_a_missing_field_name_the_first_bad_line_in_one_line(tmp_path)
 def test_header_only_csv_is_an_error_without_numpy_warnings(tmp_path):
     source, target = tmp_path / 'run.csv', tmp_path / 'out.csv'
     source.write_text(HEADER + '\n')
-    result = run_installed(
-        '--params-file', str(PARAMS), '--input', str(source), '--output', str(target)
-    )
+    result = run_installed(PARAMS, source, target)
     assert result.returncode == 2
     assert result.stderr == f'offline: error: input file {source} has a header but no samples\n'
     assert not target.exists()
@@ -218,9 +213,7 @@ def test_parameters_file_naming_no_pipeline_node_is_an_error(tmp_path):
     params, source, target = tmp_path / 'p.yaml', tmp_path / 'run.csv', tmp_path / 'out.csv'
     params.write_text('fiter_node:\n  ros__parameters:\n    filter_type: butterworth\n')
     write_run(source, seconds=1.0)
-    result = run_installed(
-        '--params-file', str(params), '--input', str(source), '--output', str(target)
-    )
+    result = run_installed(params, source, target)
     assert result.returncode == 2
     assert result.stderr == (
         f'offline: error: parameters file {params} has no section of the friction pipeline '
