@@ -35,3 +35,7 @@ class RelayUnavailable(RelayError):  # noqa: N818 - name of the interface contra
 
 class InvalidInputError(ApplicatorControlError, ValueError):
     """An input value (time, speed, temperature) is NaN, negative or out of order."""
+
+
+class RecordError(ApplicatorControlError):
+    """A treatment record file is not a GeoPackage of this logger, or is damaged."""
