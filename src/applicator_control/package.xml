@@ -3,7 +3,7 @@
 <package format="3">
   <name>applicator_control</name>
   <version>0.1.0</version>
-  <description>De-icing applicator control law (pavement temperature and friction, MnDOT rates, L/V timing) and the fail-safe relay output node.</description>
+  <description>De-icing applicator control law (pavement temperature and friction, MnDOT rates, L/V timing), the fail-safe relay output node and the georeferenced treatment record with its shift report.</description>
   <maintainer email="snowplow-friction@example.com">Snowplow friction team</maintainer>
   <license>Apache-2.0</license>
 
@@ -15,6 +15,8 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>friction_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -20,13 +20,16 @@ setup(
     maintainer_email='snowplow-friction@example.com',
     description=(
         'De-icing applicator control law (pavement temperature and friction, MnDOT rates, '
-        'L/V timing) and the fail-safe relay output node.'
+        'L/V timing), the fail-safe relay output node and the georeferenced treatment '
+        'record with its shift report.'
     ),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
             'controller_node = applicator_control.controller_node:main',
             'relay_node = applicator_control.relay_node:main',
+            'treatment_logger_node = applicator_control.treatment_logger_node:main',
+            'shift_report = applicator_control.treatment_record.shift_report:main',
         ],
     },
 )

@@ -16,6 +16,8 @@ set(msg_files
   "msg/ApplicatorState.msg"
   "msg/PiezoVoltage.msg"
   "msg/SlipAngleEstimate.msg"
+  "msg/TreatmentSegment.msg"
+  "msg/MaterialTotals.msg"
 )
 
 rosidl_generate_interfaces(${PROJECT_NAME}

@@ -211,7 +211,7 @@ def test_a_damaged_file_is_refused(shift: Path):
     page = 4096
     data[3 * page:6 * page] = b'\xa5' * (3 * page)  # overwrite pages in the middle
     shift.write_bytes(bytes(data))
-    with pytest.raises(RecordError, match='damaged|not a readable') as error:
+    with pytest.raises(RecordError, match=r'damaged|not a readable') as error:
         with TreatmentRecord(shift, read_only=True) as record:
             list(record.segments())
     assert '\n' not in str(error.value)

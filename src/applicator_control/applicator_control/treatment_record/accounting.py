@@ -36,7 +36,7 @@ class MaterialAccount:
 
     @property
     def total_lb(self) -> float:
-        return sum(self.pounds.values())
+        return float(sum(self.pounds.values()))
 
     @property
     def lane_miles_treated(self) -> float:

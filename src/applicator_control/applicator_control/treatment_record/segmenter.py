@@ -1,7 +1,8 @@
 """Cuts the drive into road segments and accounts for the material placed on each.
 
-Road distance is the integral of the sampled speed over the sample times (never the GNSS
-track, which may be missing). A segment ends after `segment_length_m` of road, after
+Road distance is the integral of the sampled speed over the sample times (trapezoidal,
+so a gap of lost samples is bridged by the speeds either side; never the GNSS track,
+which may be missing). A segment ends after `segment_length_m` of road, after
 `max_segment_s`, and whenever the state changes: the relay's real output, the
 low-friction decision, the material or the rate. The inputs other than the samples are
 stamped step functions looked up at each sample's time. The pounds placed on a segment
@@ -39,7 +40,7 @@ class Flag(IntFlag):
     TEMPERATURE_STALE = 4     # a pavement or air temperature was missing or too old
     RELAY_UNKNOWN = 8         # the relay state was missing, too old or OUTPUT_UNKNOWN
     RATE_UNKNOWN = 16         # the relay was ON without an ON command known: 0 lb counted
-    SAMPLE_GAP = 32           # friction samples were missing: distance from the held speed
+    SAMPLE_GAP = 32           # friction samples were missing: distance bridged over the gap
 
 
 @dataclass(frozen=True)
@@ -145,6 +146,7 @@ class Segmenter:
         self.fixes = FixTrack(config.fix_timeout_s)
         self._odometer = start_distance_m
         self._last_t: float | None = None
+        self._last_v = 0.0
         self._open: _Open | None = None
         self._last_end: tuple[float, LatLon] | None = None
         self.rejected_samples = 0
@@ -189,6 +191,7 @@ class Segmenter:
               done: list[SegmentRecord]) -> None:
         state, flags = self._state(t)
         last_t, self._last_t = self._last_t, t
+        last_v, self._last_v = self._last_v, v
         if last_t is None:
             self._open = _Open(state, t, self._odometer, end_time=t)
             return
@@ -200,7 +203,7 @@ class Segmenter:
         dt = t - last_t
         if dt > self.config.max_sample_gap_s:
             flags |= Flag.SAMPLE_GAP
-        ds = v * dt
+        ds = 0.5 * (last_v + v) * dt
         seg.end_time = t
         seg.length_m += ds
         self._odometer += ds
