@@ -15,7 +15,8 @@ from typing import Any
 
 MESSAGE_TYPES = (
     'WheelSamples', 'FrictionEstimate', 'SurfaceChangeEvent', 'ApplicationCommand',
-    'ApplicatorState', 'PiezoVoltage', 'SlipAngleEstimate',
+    'ApplicatorState', 'PiezoVoltage', 'SlipAngleEstimate', 'FrictionDecision',
+    'TreatmentSegment', 'MaterialTotals',
 )
 
 _INT_MAX = {'uint8': 2**8 - 1, 'uint16': 2**16 - 1, 'uint32': 2**32 - 1, 'uint64': 2**64 - 1,

@@ -17,13 +17,8 @@ from applicator_control.errors import RecordError
 from applicator_control.treatment_record.accounting import MaterialAccount
 from applicator_control.treatment_record.csv_export import export_csv
 from applicator_control.treatment_record.geopackage import SEGMENTS, TreatmentRecord
-from applicator_control.treatment_record.segmenter import (
-    Flag,
-    RelayReading,
-    Segmenter,
-    SegmenterConfig,
-)
-from applicator_control.treatment_record.simulated_drive import TreatmentDrive
+from applicator_control.treatment_record.segmenter import Flag
+from applicator_control.treatment_record.simulated_drive import TreatmentDrive, record_drive
 
 T0 = 1_766_300_000.0
 OGRINFO = shutil.which('ogrinfo')
@@ -31,20 +26,7 @@ needs_ogrinfo = pytest.mark.skipif(OGRINFO is None, reason='ogrinfo (Debian gdal
 
 
 def drive_records(with_fix: bool = True):
-    segmenter = Segmenter(SegmenterConfig())
-    records = []
-    for event in TreatmentDrive(T0, with_fix=with_fix).events():
-        v, t = event.values, event.stamp
-        if event.kind == 'samples':
-            records += segmenter.add_samples(t, v['sample_rate'], v['mu'], v['valid'],
-                                             v['speed'])
-        elif event.kind == 'relay':
-            segmenter.relay.add(t, RelayReading(v['on']))
-        elif event.kind == 'command':
-            segmenter.add_command(t, v['apply'], v['material'], v['rate'])
-        elif event.kind == 'fix':
-            segmenter.fixes.add(t, v['latitude'], v['longitude'])
-    return records
+    return record_drive(TreatmentDrive(T0, with_fix=with_fix))
 
 
 @pytest.fixture(scope='module')
@@ -175,7 +157,8 @@ def test_csv_export_has_a_row_per_segment(shift: Path, records, tmp_path: Path):
     assert treated['wkt'].startswith('LINESTRING (-93.')
     assert float(treated['start_lat']) == pytest.approx(44.97, abs=0.02)
     assert rows[0]['decision'] in ('LOW', 'HIGH', 'UNKNOWN')
-    assert int(rows[0]['flags']) & Flag.TEMPERATURE_STALE  # no temperatures fed
+    slow = next(row for row in rows if float(row['speed_mps']) < 1.0)  # the stop
+    assert int(slow['flags']) & Flag.ESTIMATE_INVALID and slow['estimate_invalid'] == '1'
 
 
 @pytest.mark.parametrize(('content', 'expected'), [

@@ -19,7 +19,7 @@ from applicator_control.treatment_record.segmenter import (
     SegmenterConfig,
     SegmentRecord,
 )
-from applicator_control.treatment_record.simulated_drive import Event, TreatmentDrive
+from applicator_control.treatment_record.simulated_drive import TreatmentDrive, record_drive
 from applicator_control.treatment_record.step_history import StepHistory
 from snowplow_runtime.units import METRES_PER_MILE
 
@@ -28,29 +28,8 @@ SAMPLE_DISTANCE_M = 18.0 / 400.0
 """Road between two samples at the drive's top speed: the resolution of an edge."""
 
 
-def feed(segmenter: Segmenter, event: Event) -> list[SegmentRecord]:
-    """Hand one input of a simulated drive to the segmenter, as the node does."""
-    v, t = event.values, event.stamp
-    if event.kind == 'samples':
-        return segmenter.add_samples(t, v['sample_rate'], v['mu'], v['valid'], v['speed'])
-    if event.kind == 'relay':
-        segmenter.relay.add(t, RelayReading(v['on'], v['known']))
-    elif event.kind == 'command':
-        segmenter.add_command(t, v['apply'], v['material'], v['rate'])
-    elif event.kind == 'decision':
-        segmenter.decision.add(t, v['decision'])
-    elif event.kind in ('pavement', 'air'):
-        getattr(segmenter, event.kind).add(t, v['celsius'])
-    elif event.kind == 'fix':
-        segmenter.fixes.add(t, v['latitude'], v['longitude'])
-    return []
-
-
 def record(drive: TreatmentDrive, config: SegmenterConfig | None = None) -> list[SegmentRecord]:
-    segmenter = Segmenter(config or SegmenterConfig())
-    records = [r for event in drive.events() for r in feed(segmenter, event)]
-    last = segmenter.flush()
-    return records + ([last] if last else [])
+    return record_drive(drive, config)
 
 
 @pytest.fixture(scope='module')

@@ -110,7 +110,7 @@ def summary_lines(s: ShiftSummary) -> list[str]:
         f'({a.treated_m / 1000.0:.3f} km), relay ON {a.time_on_s / 60.0:.1f} min',
         f'  material placed   {a.total_lb:.1f} lb',
     ]
-    lines += [f'    {material:<18}{pounds:.1f} lb' for material, pounds in sorted(a.pounds.items())]
+    lines += [f'    {material:<18}{lb:.1f} lb' for material, lb in sorted(a.pounds.items())]
     lines += [
         f'  pavement below {COLD_BELOW_F:g} °F for {s.time_below_cold_s / 60.0:.1f} min; '
         f'pavement {_temperature(s.pavement_c)}; air {_temperature(s.air_c)}',

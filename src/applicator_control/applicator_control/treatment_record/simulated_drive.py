@@ -18,7 +18,13 @@ import math
 import numpy as np
 
 from applicator_control.treatment_record.fix_track import LatLon, haversine_m
-from applicator_control.treatment_record.segmenter import Decision
+from applicator_control.treatment_record.segmenter import (
+    Decision,
+    RelayReading,
+    Segmenter,
+    SegmenterConfig,
+    SegmentRecord,
+)
 from snowplow_runtime.units import METRES_PER_MILE
 
 DEFAULT_WAYPOINTS: tuple[LatLon, ...] = (
@@ -184,3 +190,31 @@ class TreatmentDrive:
                 lat, lon = self.route.position(self.distance(rel))
                 yield Event(self.t0 + rel + 0.05, 'fix', self.t0 + rel,
                             {'latitude': lat, 'longitude': lon})
+
+
+def feed(segmenter: Segmenter, event: Event) -> list[SegmentRecord]:
+    """Hand one input of a simulated drive to a segmenter, as the node does; returns the
+    segments it finished."""
+    v, t = event.values, event.stamp
+    if event.kind == 'samples':
+        return segmenter.add_samples(t, v['sample_rate'], v['mu'], v['valid'], v['speed'])
+    if event.kind == 'relay':
+        segmenter.relay.add(t, RelayReading(v['on'], v['known']))
+    elif event.kind == 'command':
+        segmenter.add_command(t, v['apply'], v['material'], v['rate'])
+    elif event.kind == 'decision':
+        segmenter.decision.add(t, v['decision'])
+    elif event.kind in ('pavement', 'air'):
+        getattr(segmenter, event.kind).add(t, v['celsius'])
+    elif event.kind == 'fix':
+        segmenter.fixes.add(t, v['latitude'], v['longitude'])
+    return []
+
+
+def record_drive(drive: TreatmentDrive, config: SegmenterConfig | None = None
+                 ) -> list[SegmentRecord]:
+    """Every segment of a whole drive, the open one included."""
+    segmenter = Segmenter(config or SegmenterConfig())
+    records = [r for event in drive.events() for r in feed(segmenter, event)]
+    last = segmenter.flush()
+    return records + ([last] if last else [])
