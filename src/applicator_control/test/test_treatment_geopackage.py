@@ -34,14 +34,20 @@ def records():
     return drive_records()
 
 
-@pytest.fixture
-def shift(tmp_path: Path, records) -> Path:
-    path = tmp_path / 'shift.gpkg'
+@pytest.fixture(scope='module')
+def written(tmp_path_factory: pytest.TempPathFactory, records) -> Path:
+    path = tmp_path_factory.mktemp('record') / 'shift.gpkg'
     with TreatmentRecord(path) as record:
         run = record.start_run(T0, {'segment_length_m': 10.0})
         for r in records:
             record.append(r, run)
     return path
+
+
+@pytest.fixture
+def shift(written: Path, tmp_path: Path) -> Path:
+    """A copy of the drive's record for one test."""
+    return Path(shutil.copy(written, tmp_path / 'shift.gpkg'))
 
 
 @needs_ogrinfo

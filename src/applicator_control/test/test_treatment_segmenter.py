@@ -28,10 +28,6 @@ SAMPLE_DISTANCE_M = 18.0 / 400.0
 """Road between two samples at the drive's top speed: the resolution of an edge."""
 
 
-def record(drive: TreatmentDrive, config: SegmenterConfig | None = None) -> list[SegmentRecord]:
-    return record_drive(drive, config)
-
-
 @pytest.fixture(scope='module')
 def drive() -> TreatmentDrive:
     return TreatmentDrive(T0, laps=2)
@@ -39,7 +35,7 @@ def drive() -> TreatmentDrive:
 
 @pytest.fixture(scope='module')
 def records(drive: TreatmentDrive) -> list[SegmentRecord]:
-    return record(drive)
+    return record_drive(drive)
 
 
 def test_the_totals_equal_the_truth_of_the_drive(drive, records):
@@ -120,7 +116,7 @@ def test_the_track_follows_the_route(drive, records):
 
 
 def test_without_a_fix_the_record_is_kept_and_flagged():
-    records = record(TreatmentDrive(T0, with_fix=False))
+    records = record_drive(TreatmentDrive(T0, with_fix=False))
     assert records and all(r.flags & Flag.NO_FIX and r.path == () for r in records)
     account = MaterialAccount().add_all(records)
     assert account.total_lb == pytest.approx(sum(TreatmentDrive(T0).true_pounds().values()),
@@ -176,7 +172,7 @@ def test_the_odometer_continues_a_shift():
 
 
 def test_a_longer_segment_length_gives_fewer_segments_with_the_same_totals(drive, records):
-    longer = record(drive, SegmenterConfig(segment_length_m=50.0))
+    longer = record_drive(drive, SegmenterConfig(segment_length_m=50.0))
     assert len(longer) < len(records) / 3
     a, b = MaterialAccount().add_all(records), MaterialAccount().add_all(longer)
     assert b.total_lb == pytest.approx(a.total_lb, rel=1e-9)
