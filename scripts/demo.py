@@ -7,7 +7,10 @@ runs, a status line shows speed, μ, the low-friction decision, the pavement tem
 and the relay. The demo ends by itself when the scenario is over; Ctrl-C (or SIGTERM)
 stops it earlier, cleanly. Every node is then stopped with SIGINT (the relay drives its
 output OFF), a summary is printed (decision transitions and their delays, where material
-landed) and the run is plotted like report Fig. 2.5, with the relay timeline.
+landed) and the run is plotted like report Fig. 2.5, with the relay timeline. Beside the
+graph, treatment_logger_node records the drive (positions from a simulated route until a
+GNSS receiver exists) to <results>/<scenario>.gpkg, and the shift report of that record
+(totals, <scenario>_shift.png map, <scenario>.csv) is printed.
 
 Exits 0 when every node stopped cleanly and the relay ended OFF, 1 otherwise.
 """
@@ -53,7 +56,9 @@ from graph_runner import (  # noqa: E402
     stamp_seconds,
     transition_edges,
 )
+from treatment_feed import TreatmentLogger  # noqa: E402
 
+from applicator_control.treatment_record import shift_report  # noqa: E402
 from daq_driver.errors import ScenarioError  # noqa: E402
 from daq_driver.route_features import surface_mu  # noqa: E402
 from daq_driver.scenario import load_scenario, resolve_scenario  # noqa: E402
@@ -89,7 +94,8 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser.add_argument('--duration', type=float, default=None, metavar='S',
                         help='stop after this many seconds of driving (default: the scenario)')
     parser.add_argument('--results-dir', type=Path, default=RESULTS, metavar='DIR',
-                        help='where the plot <scenario>.png goes (default: results/demo)')
+                        help='where the plot <scenario>.png, the treatment record '
+                             '<scenario>.gpkg and its report go (default: results/demo)')
     args = parser.parse_args(argv)
     if args.duration is not None and args.duration <= 0:
         parser.error('--duration must be positive')
@@ -345,12 +351,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     signal.signal(signal.SIGTERM, stop.handle)
     config = controller_defaults()
     error: Exception | None = None
+    logger = TreatmentLogger(args.results_dir / f'{args.scenario.stem}.gpkg')
     with tempfile.TemporaryDirectory(prefix='snowplow_demo_') as workdir:
         drive = SimulatedDrive(args.scenario, args.pavement_f, Path(workdir),
                                stop_requested=stop)
         try:
-            with drive, StatusLine(drive) as status:
-                status.say(f'[demo] starting {len(NODES) + 1} nodes; Ctrl-C stops the demo')
+            with logger, drive, StatusLine(drive) as status:
+                status.say(f'[demo] starting {len(NODES) + 2} nodes; Ctrl-C stops the demo')
+                drive.wait(lambda: logger.joined() or stop(), 30)
                 if drive.start_daq():
                     status.say(f'[demo] graph matched: driving {args.scenario.stem}')
                     if drive.wait(drive.daq_ended, args.duration or math.inf):
@@ -366,9 +374,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     run = drive.run
     if run is None:
         return 1
-    failed = {name: out for name, (code, out) in run.exits.items() if code != 0}
+    exits = {**run.exits, 'treatment_logger_node': logger.exit or (1, 'never started')}
+    failed = {name: out for name, (code, out) in exits.items() if code != 0}
     for name, output in failed.items():
-        print(f'[demo] {name} exited with {run.exits[name][0]}:\n{output}', file=sys.stderr)
+        print(f'[demo] {name} exited with {exits[name][0]}:\n{output}', file=sys.stderr)
     analysis = analyse(run, args.scenario, config)
     for line in summary(run, analysis, args.scenario, args.pavement_f):
         print(f'[demo] {line}')
@@ -377,6 +386,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         plot(run, analysis, args.scenario, config, args.pavement_f, path)
         print(f'[demo] plot: {_shown(path)}')
     problems = [str(error)] if error else []
+    print(f'[demo] treatment record: {_shown(logger.record)}')
+    if shift_report.main([str(logger.record), '--png',
+                          str(args.results_dir / f'{args.scenario.stem}_shift.png'),
+                          '--csv', str(logger.record.with_suffix('.csv'))]) != 0:
+        problems.append('no shift report of the treatment record')
     if failed:
         problems.append(f'{", ".join(failed)} did not stop cleanly')
     if not run.states or run.states[-1].applicator_on:
@@ -384,7 +398,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if problems:
         print(f'[demo] FAILED: {"; ".join(problems)}', file=sys.stderr)
         return 1
-    print(f'[demo] all {len(run.exits)} nodes stopped cleanly, relay OFF')
+    print(f'[demo] all {len(exits)} nodes stopped cleanly, relay OFF')
     return 0
 
 

@@ -4,12 +4,14 @@
 temperatures, commands, relay states and fixes) as the graph would, from a TopicProbe;
 the tests and the CPU benchmark use it. `RouteFix` is the demo's stand-in for the GNSS
 receiver until one exists: it integrates the wheel's sampled speed and publishes
-`gnss/fix` along a `SimulatedRoute`, stamped with the sample time.
+`gnss/fix` along a `SimulatedRoute`, stamped with the sample time; `TreatmentLogger`
+runs the logger with it beside the demo's graph.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
+from pathlib import Path
 import time
 
 from builtin_interfaces.msg import Time as TimeMsg
@@ -26,6 +28,7 @@ from friction_msgs.msg import (
     WheelSamples,
 )
 
+from node_processes import NodeProcess, interrupt, start, wait_until
 from topic_probe import TopicProbe
 
 DECISION_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -147,3 +150,37 @@ class RouteFix:
                 fix.header.stamp = stamp(t)
                 fix.header.frame_id = 'gnss'
                 self._publisher.publish(fix)
+
+
+class TreatmentLogger:
+    """treatment_logger_node writing a fresh `record` with the GNSS stand-in; a context
+    manager: leaving stops it (SIGINT: it writes its open segment) and keeps its exit."""
+
+    def __init__(self, record: Path) -> None:
+        self.record = record
+        self.exit: tuple[int, str] | None = None
+        self._probe: TopicProbe | None = None
+        self._proc: NodeProcess | None = None
+
+    def __enter__(self) -> TreatmentLogger:
+        self.record.parent.mkdir(parents=True, exist_ok=True)
+        self.record.unlink(missing_ok=True)  # a new drive, not a restart of the last one
+        self._probe = TopicProbe('gnss_stand_in')
+        RouteFix(self._probe)
+        self._proc = start('applicator_control', 'treatment_logger_node', '--ros-args',
+                           '-p', f'record_file:={self.record}')
+        return self
+
+    def joined(self) -> bool:
+        """Whether the logger is up (or has already exited)."""
+        return self._proc.poll() is not None or \
+            'treatment_logger_node' in self._probe.node.get_node_names()
+
+    def __exit__(self, *exc: object) -> None:
+        try:
+            if self._proc is not None:
+                wait_until(self.joined, 30)
+                self.exit = interrupt(self._proc)
+        finally:
+            if self._probe is not None:
+                self._probe.close()

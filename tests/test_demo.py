@@ -10,6 +10,7 @@ import os
 from pathlib import Path
 import re
 import signal
+import sqlite3
 import subprocess
 import sys
 import threading
@@ -18,6 +19,7 @@ import time
 from graph_runner import Stretch, write_scenario
 from matplotlib import image
 import numpy as np
+import pytest
 
 from node_processes import WORKSPACE
 
@@ -103,7 +105,8 @@ def test_the_demo_drives_the_scenario_unattended_and_plots_it(tmp_path):
                  'summary of short_ice, pavement 10 °F', 'drove ',
                  'decision LOW at', 'detection delay', 'decision ok',
                  'm of low-friction road under the spreader', 'm on high-friction road',
-                 'relay OFF at the end', 'all 7 nodes stopped cleanly, relay OFF'):
+                 'relay OFF at the end', 'all 8 nodes stopped cleanly, relay OFF',
+                 'shift short_ice:', 'material placed', 'lane-miles'):
         assert line in out, f'{line!r} missing from:\n{out}'
     assert STATUS.search(out), f'no status line in:\n{out}'
     assert demo.plot.is_file(), out
@@ -111,6 +114,17 @@ def test_the_demo_drives_the_scenario_unattended_and_plots_it(tmp_path):
     pixels = image.imread(demo.plot)
     assert pixels.shape[0] > 500 and pixels.shape[1] > 800
     assert np.std(pixels[..., :3]) > 0.05, 'the plot is blank'
+    # the treatment record of the drive, its map and its CSV
+    record = demo.plot.with_suffix('.gpkg')
+    db = sqlite3.connect(f'file:{record}?mode=ro', uri=True)
+    (driven, treated), = db.execute('SELECT sum(length_m), sum(treated_m) '
+                                    'FROM treatment_segments').fetchall()
+    db.close()
+    drove = float(out.split('drove ')[1].split(' m')[0])
+    assert driven == pytest.approx(drove, abs=15.0)
+    assert treated > 20.0, 'the spread over the ice is not in the record'
+    assert demo.plot.with_name('short_ice_shift.png').stat().st_size > 20_000
+    assert demo.plot.with_name('short_ice.csv').is_file()
 
 
 def test_sigint_stops_every_node_and_the_relay_ends_off(tmp_path):
@@ -120,7 +134,7 @@ def test_sigint_stops_every_node_and_the_relay_ends_off(tmp_path):
     try:
         assert demo.wait_for('graph matched: driving', timeout_s=45), demo.output
         groups = demo.node_groups()
-        assert len(groups) == 7, f'expected the 7 nodes as children, got {groups}'
+        assert len(groups) == 8, f'expected the 8 nodes as children, got {groups}'
         time.sleep(3.0)
         demo.proc.send_signal(signal.SIGINT)
         code = demo.finish(timeout_s=45)
