@@ -14,6 +14,8 @@ import math
 from pathlib import Path
 import sys
 
+from matplotlib.axes import Axes
+from matplotlib.ticker import MaxNLocator
 import numpy as np
 
 from applicator_control.errors import RecordError
@@ -41,6 +43,23 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     return parser.parse_args(argv)
 
 
+def _frame(ax: Axes, points: list[tuple[float, float]]) -> None:
+    """Equal scale in metres, and at least half as high as wide (or the reverse), so a
+    straight road still shows as a map."""
+    lats, lons = [p[0] for p in points], [p[1] for p in points]
+    scale = math.cos(math.radians(sum(lats) / len(lats)))
+    half_x = max((max(lons) - min(lons)) * scale, 1e-4) / 2 * 1.1
+    half_y = max(max(lats) - min(lats), 1e-4) / 2 * 1.1
+    half_x, half_y = max(half_x, half_y / 2), max(half_y, half_x / 2)
+    centre_x, centre_y = (max(lons) + min(lons)) / 2, (max(lats) + min(lats)) / 2
+    ax.set_xlim(centre_x - half_x / scale, centre_x + half_x / scale)
+    ax.set_ylim(centre_y - half_y, centre_y + half_y)
+    ax.set_aspect(1.0 / scale)
+    ax.ticklabel_format(useOffset=False)
+    ax.xaxis.set_major_locator(MaxNLocator(5))
+    ax.tick_params(axis='x', labelrotation=20)
+
+
 def plot(summary: ShiftSummary, records: Sequence[SegmentRecord], path: Path) -> None:
     """The track coloured by μ with treated stretches marked, then μ and the pavement and
     air temperatures along the route, in one PNG."""
@@ -65,9 +84,7 @@ def plot(summary: ShiftSummary, records: Sequence[SegmentRecord], path: Path) ->
         start, end = tracked[0].path[0], tracked[-1].path[-1]
         map_ax.plot(start[1], start[0], 'k^', ms=8, label='start')
         map_ax.plot(end[1], end[0], 'ks', ms=7, label='end')
-        map_ax.autoscale()
-        map_ax.set_aspect(1.0 / math.cos(math.radians(start[0])))
-        map_ax.margins(0.05)
+        _frame(map_ax, [p for r in tracked for p in r.path])
         bar = figure.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=map_ax,
                               shrink=0.8)
         bar.set_label('μ, segment mean (grey: no valid estimate)')

@@ -28,10 +28,11 @@ from applicator_control.treatment_record.segmenter import (
 from snowplow_runtime.units import METRES_PER_MILE
 
 DEFAULT_WAYPOINTS: tuple[LatLon, ...] = (
-    (44.97400, -93.23400), (44.97400, -93.22800), (44.97850, -93.22500),
-    (44.98300, -93.22500), (44.98550, -93.21900),
+    (44.97400, -93.23400), (44.97400, -93.23150), (44.97530, -93.22970),
+    (44.97710, -93.22900), (44.97800, -93.22640), (44.97700, -93.22380),
+    (44.97750, -93.22050), (44.97980, -93.21800), (44.98300, -93.21750),
 )
-"""A few kilometres of made-up road east of Minneapolis."""
+"""A few kilometres of made-up winding road east of Minneapolis (turns of 45° at most)."""
 
 
 class SimulatedRoute:
