@@ -22,6 +22,8 @@ START_UP_CASES = [
     ('applicator_control', 'relay_node', 'backend:=solenoid', "unknown relay backend"),
     ('applicator_control', 'controller_node', 'material:=gravel', 'gravel'),
     ('roadwatch_driver', 'roadwatch_node', 'stale_timeout_s:=-1.0', 'timeout_s'),
+    ('applicator_control', 'treatment_logger_node', 'segment_length_m:=-1.0',
+     'segment_length_m'),
 ]
 
 
@@ -39,6 +41,7 @@ RUNTIME_CASES = [
     ('friction_sensing', 'filter_node', Parameter('biased_qmf.window_s', value=-1.0)),
     ('friction_sensing', 'change_detector_node', Parameter('mu_threshold', value=1.2)),
     ('applicator_control', 'controller_node', Parameter('mu_on_below', value=0.9)),
+    ('applicator_control', 'treatment_logger_node', Parameter('max_segment_s', value=0.0)),
     ('daq_driver', 'daq_node', Parameter('calibration.lateral_force.gain', value=0.0)),
 ]
 

@@ -20,6 +20,7 @@ import time
 
 from builtin_interfaces.msg import Time as TimeMsg
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import (
@@ -102,16 +103,10 @@ class TreatmentLoggerNode(Node):
 
     def __init__(self) -> None:
         super().__init__('treatment_logger_node')
-        self.declare_parameter('record_file', '', ParameterDescriptor(
-            description='shift GeoPackage, appended to if it exists; empty: '
-                        '~/.ros/treatment_record/shift_<UTC date>.gpkg', read_only=True))
-        for name, (default, description, bounds, runtime) in SEGMENTER_PARAMETERS.items():
-            self.declare_parameter(name, default, ParameterDescriptor(
-                description=description, read_only=not runtime,
-                floating_point_range=[FloatingPointRange(from_value=bounds[0],
-                                                         to_value=bounds[1])]))
-        self.declare_parameter('report_period_s', 1.0, ParameterDescriptor(
-            description='s between /diagnostics reports', read_only=True))
+        try:
+            self._declare_parameters()
+        except ParameterException as error:
+            raise ConfigurationError(f'bad parameter: {error}') from None
 
         config = SegmenterConfig(**{name: self.get_parameter(name).value
                                     for name in SEGMENTER_PARAMETERS})
@@ -161,6 +156,19 @@ class TreatmentLoggerNode(Node):
             f'{self._account.segments} segments and {self._account.total_lb:.1f} lb so far')
 
     # --- parameters -------------------------------------------------------------------
+    def _declare_parameters(self) -> None:
+        self.declare_parameter('record_file', '', ParameterDescriptor(
+            description='shift GeoPackage, appended to if it exists; empty: '
+                        '~/.ros/treatment_record/shift_<UTC date>.gpkg', read_only=True))
+        for name, (default, description, bounds, runtime) in SEGMENTER_PARAMETERS.items():
+            self.declare_parameter(name, default, ParameterDescriptor(
+                description=description, read_only=not runtime,
+                floating_point_range=[FloatingPointRange(from_value=bounds[0],
+                                                         to_value=bounds[1])]))
+        self.declare_parameter('report_period_s', 1.0, ParameterDescriptor(
+            description='s between /diagnostics reports', read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=0.1, to_value=60.0)]))
+
     def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
         changed = {p.name: p.value for p in params if p.name in SEGMENTER_PARAMETERS}
         if not changed:
