@@ -14,8 +14,8 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 import time
 
-from builtin_interfaces.msg import Time as TimeMsg
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.time import Time
 from sensor_msgs.msg import NavSatFix, NavSatStatus, Temperature
 
 from applicator_control.treatment_logger_node import INPUT_QOS, STATE_INPUT_QOS
@@ -49,11 +49,6 @@ that arrival order across topics does not matter when a drive is sent faster tha
 time."""
 
 
-def stamp(seconds: float) -> TimeMsg:
-    nanoseconds = round(seconds * 1e9)
-    return TimeMsg(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
-
-
 def message(event: Event) -> object:
     """The ROS message of one simulated input."""
     v = event.values
@@ -77,7 +72,7 @@ def message(event: Event) -> object:
         msg = NavSatFix(latitude=v['latitude'], longitude=v['longitude'], altitude=250.0,
                         status=NavSatStatus(status=NavSatStatus.STATUS_FIX,
                                             service=NavSatStatus.SERVICE_GPS))
-    msg.header.stamp = stamp(event.stamp)
+    msg.header.stamp = Time(nanoseconds=round(event.stamp * 1e9)).to_msg()
     return msg
 
 
@@ -147,7 +142,7 @@ class RouteFix:
                 fix = NavSatFix(latitude=lat, longitude=lon, altitude=250.0,
                                 status=NavSatStatus(status=NavSatStatus.STATUS_FIX,
                                                     service=NavSatStatus.SERVICE_GPS))
-                fix.header.stamp = stamp(t)
+                fix.header.stamp = Time(nanoseconds=round(t * 1e9)).to_msg()
                 fix.header.frame_id = 'gnss'
                 self._publisher.publish(fix)
 

@@ -29,6 +29,7 @@ from rclpy.qos import (
     ReliabilityPolicy,
     qos_profile_sensor_data,
 )
+from rclpy.time import Time
 from sensor_msgs.msg import NavSatFix, NavSatStatus, Temperature
 
 from applicator_control.errors import ApplicatorControlError, ConfigurationError, RecordError
@@ -85,12 +86,11 @@ SEGMENTER_PARAMETERS = {
 
 
 def _seconds(stamp: TimeMsg) -> float:
-    return stamp.sec + stamp.nanosec * 1e-9
+    return Time.from_msg(stamp).nanoseconds * 1e-9
 
 
 def _stamp(seconds: float) -> TimeMsg:
-    nanoseconds = round(seconds * 1e9)
-    return TimeMsg(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
+    return Time(nanoseconds=round(seconds * 1e9)).to_msg()
 
 
 def default_record_file(now: datetime) -> Path:
