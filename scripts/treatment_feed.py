@@ -86,12 +86,22 @@ class DriveFeed:
     """Publishers of every logger input on a probe."""
 
     def __init__(self, probe: TopicProbe) -> None:
+        self._node = probe.node
         self._publishers = {kind: probe.publisher(topic, msg_type, qos)
                             for kind, (topic, msg_type, qos) in TOPICS.items()}
 
-    def matched(self) -> bool:
-        """Every input has a subscriber (the logger)."""
-        return all(p.get_subscription_count() > 0 for p in self._publishers.values())
+    def readers(self) -> set[bytes]:
+        """The subscriptions to the inputs that the graph knows (by endpoint id)."""
+        return {bytes(info.endpoint_gid) for topic, _, _ in TOPICS.values()
+                for info in self._node.get_subscriptions_info_by_topic(topic)}
+
+    def matched(self, besides: set[bytes] = frozenset()) -> bool:
+        """Every input has a subscriber other than `besides` (say, of a killed logger,
+        which discovery still lists until its lease runs out)."""
+        return all(p.get_subscription_count() > 0 for p in self._publishers.values()) and \
+            all(any(bytes(info.endpoint_gid) not in besides
+                    for info in self._node.get_subscriptions_info_by_topic(topic))
+                for topic, _, _ in TOPICS.values())
 
     def publish(self, event: Event) -> None:
         self._publishers[event.kind].publish(message(event))

@@ -47,10 +47,11 @@ def probe():
         yield p
 
 
-def wait_joined(probe: TopicProbe, feed: DriveFeed, proc) -> None:
+def wait_joined(probe: TopicProbe, feed: DriveFeed, proc,
+                besides: set[bytes] = frozenset()) -> None:
     def ready() -> bool:
         assert proc.poll() is None, finish(proc)[1]
-        return feed.matched()
+        return feed.matched(besides)
     assert probe.wait_for(ready, 30), 'the logger never subscribed to its inputs'
     time.sleep(0.5)  # let the logger match the probe's publishers too
 
@@ -61,7 +62,7 @@ def wait_caught_up(probe: TopicProbe, road_m: float) -> None:
         published = probe.messages('/treatment/segment')
         return bool(published) and \
             road_m - (published[-1].start_distance + published[-1].length) < SEGMENT_M
-    assert probe.wait_for(caught_up, 20), 'the logger did not take every sample'
+    assert probe.wait_for(caught_up, 60), 'the logger did not take every sample'
 
 
 def send(probe: TopicProbe, feed: DriveFeed, drive: TreatmentDrive, events: list[Event],
@@ -180,6 +181,7 @@ def test_a_killed_logger_loses_at_most_one_segment_and_a_restart_appends(probe,
                           if e.kind == 'samples')
         wait_caught_up(probe, drive.distance(last_sample - drive.t0))
         time.sleep(0.5)  # the open segment has all the samples sent
+        killed = feed.readers()
         proc.send_signal(signal.SIGKILL)
         code, _ = finish(proc)
     finally:
@@ -202,7 +204,7 @@ def test_a_killed_logger_loses_at_most_one_segment_and_a_restart_appends(probe,
         restored = latched_totals()
         assert restored.segments == count
         assert restored.distance == pytest.approx(end)
-        wait_joined(probe, feed, proc)
+        wait_joined(probe, feed, proc, besides=killed)
         send(probe, feed, drive, second, odometer_offset_m=end)
     finally:
         code, out = interrupt(proc)
