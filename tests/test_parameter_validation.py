@@ -28,6 +28,8 @@ START_UP_CASES = [
      'max_temperature_age_s'),
     ('friction_sensing', 'change_detector_node', 'decision_period_s:=2.0', 'decision_period_s'),
     ('roadwatch_driver', 'roadwatch_node', 'stale_timeout_s:=-1.0', 'timeout_s'),
+    ('applicator_control', 'treatment_logger_node', 'segment_length_m:=-1.0',
+     'segment_length_m'),
 ]
 
 
@@ -47,6 +49,7 @@ RUNTIME_CASES = [
     ('applicator_control', 'controller_node', Parameter('mu_on_below', value=0.9)),
     ('applicator_control', 'controller_node', Parameter('max_temperature_age_s', value=600.0)),
     ('applicator_control', 'controller_node', Parameter('stall_s', value=1.0)),
+    ('applicator_control', 'treatment_logger_node', Parameter('max_segment_s', value=0.0)),
     ('daq_driver', 'daq_node', Parameter('calibration.lateral_force.gain', value=0.0)),
     ('applicator_control', 'relay_node', Parameter('watchdog_s', value=0.2)),
     ('applicator_control', 'relay_node', Parameter('watchdog_s', value=3.0)),

@@ -16,14 +16,20 @@ setup(
     ],
     # the nodes: scripts that catch SIGINT/SIGTERM first (a console_scripts wrapper
     # imports importlib.metadata before it), snowplow_runtime/stop_signals.py
-    scripts=['scripts/controller_node', 'scripts/relay_node'],
+    scripts=['scripts/controller_node', 'scripts/relay_node', 'scripts/treatment_logger_node'],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='Snowplow friction team',
     maintainer_email='snowplow-friction@example.com',
     description=(
         'De-icing applicator control law (pavement temperature and friction, MnDOT rates, '
-        'L/V timing) and the fail-safe relay output node.'
+        'L/V timing), the fail-safe relay output node and the georeferenced treatment '
+        'record with its shift report.'
     ),
     license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'shift_report = applicator_control.treatment_record.shift_report:main',
+        ],
+    },
 )
