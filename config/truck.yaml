@@ -98,3 +98,8 @@ relay_node:
       subdevice: 2                # digital I/O subdevice of the Sensoray 626: check it
       channel: 0                  # the active-low SSR input
       heartbeat_channel: 1        # to the retriggerable monostable holding the SSR enable
+
+treatment_logger_node:
+  ros__parameters:
+    record_file: /var/lib/snowplow/shift.gpkg   # the shift's GeoPackage (appended on restart)
+    segment_length_m: 10.0

@@ -21,7 +21,12 @@ VEHICLE_INPUTS: tuple[tuple[str, str], ...] = (
 )
 """The truck's own speed, yaw rate, steering angle and position (J1939 bus and GNSS)."""
 
-TRUCK_GRAPH: tuple[tuple[str, str], ...] = VEHICLE_INPUTS + GRAPH
+RECORD: tuple[tuple[str, str], ...] = (
+    ('applicator_control', 'treatment_logger_node'),
+)
+"""The shift's georeferenced treatment record."""
+
+TRUCK_GRAPH: tuple[tuple[str, str], ...] = VEHICLE_INPUTS + RECORD + GRAPH
 """What the truck runs (the launch file and config/truck.yaml): the vehicle inputs first,
-so that daq_node finds its speed source. The demo and the graph tests run GRAPH, with
-daq_node's simulated analog speed."""
+so that daq_node finds its speed source, and the record before the data flows. The demo
+and the graph tests run GRAPH, with daq_node's simulated analog speed."""

@@ -158,8 +158,11 @@ def graph(tmp_path_factory: pytest.TempPathFactory) -> Observed:
             probe.record(topic, message_class(row.msg_type),
                          QoSProfile(depth=200, reliability=reliability))
         try:
+            record = Path(tmp_path_factory.mktemp('record')) / 'shift.gpkg'
+            settings = {'roadwatch_node': f'port:={link}',
+                        'treatment_logger_node': f'record_file:={record}'}
             for package, name in TRUCK_GRAPH:
-                args = ['--ros-args', '-p', f'port:={link}'] if name == 'roadwatch_node' else []
+                args = ['--ros-args', '-p', settings[name]] if name in settings else []
                 procs.append(start(package, name, *args))
             names = {name for _, name in TRUCK_GRAPH}
             assert wait_until(lambda: names <= set(probe.node.get_node_names()), 60)

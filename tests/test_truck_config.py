@@ -12,6 +12,8 @@ import runpy
 import sys
 import types
 
+import tempfile
+
 import pytest
 from rcl_interfaces.srv import GetParameters
 from rclpy.parameter import parameter_value_to_python
@@ -30,6 +32,8 @@ LAUNCH_FILE = WORKSPACE / 'launch' / 'snowplow.launch.py'
 # hardware the test machine does not have, replaced by the simulated equivalents
 SIMULATED = {
     'daq_node': ['source:=sim'],
+    'treatment_logger_node': [
+        f'record_file:={Path(tempfile.gettempdir()) / "truck_config_shift.gpkg"}'],
     'relay_node': ['backend:=sim'],
     'roadwatch_node': ['port:=/nonexistent/ttyUSB0'],
 }
