@@ -12,7 +12,10 @@ turns its output into relay commands:
   inputs it was decided on would go stale, so no command outlives its inputs;
 * the clock going back, or a step longer than `stall_s` between two control steps (a
   stalled process, a /clock jump), stops the applicator and restarts the law and the
-  schedule on the new time line.
+  schedule on the new time line;
+* the operator's mode (`operator_modes.Mode`) decides whether the law's output reaches
+  the relay; a manual blast spreads for a bounded time whatever the law says, each of its
+  ONs leased to the blast's end and at most `BlastConfig.lease_s` ahead.
 
 Times are the node's clock in seconds.
 """
@@ -30,7 +33,15 @@ from applicator_control.control_law import (
     Reason,
     SpotTreatmentControlLaw,
 )
-from applicator_control.errors import ConfigurationError, InvalidInputError
+from applicator_control.errors import ConfigurationError, InvalidInputError, UnknownNameError
+from applicator_control.operator_modes import (
+    BlastConfig,
+    Mode,
+    OperatorCounts,
+    RequestLedger,
+    RequestResult,
+    parse_mode,
+)
 from applicator_control.rate_table import RateEntry
 
 
@@ -72,6 +83,19 @@ class Command:
 
 
 @dataclass(frozen=True)
+class OperatorStatus:
+    """What the cab shows: the mode, what the law would do and what the relay is told."""
+
+    mode: Mode
+    would_apply: bool
+    command_on: bool
+    reason: str
+    blast_remaining_s: float
+    last_request_id: int
+    rate: RateEntry | None
+
+
+@dataclass(frozen=True)
 class _Estimate:
     t: float  # the newest sample of the batch
     mu: float
@@ -96,8 +120,13 @@ class ControllerCore:
     """Inputs, their freshness, the law, the L/V schedule and the lease of every ON."""
 
     def __init__(self, law: SpotTreatmentControlLaw, timing: TimingConfig,
-                 freshness: Freshness | None = None, use_detector: bool = True) -> None:
+                 freshness: Freshness | None = None, use_detector: bool = True,
+                 mode: Mode = Mode.AUTOMATIC, blast: BlastConfig | None = None) -> None:
         self.law = law
+        self._mode = mode
+        self._blast = blast or BlastConfig()
+        self._ledger = RequestLedger()
+        self.counts = OperatorCounts()
         self._timing = timing
         self._fresh = freshness or Freshness()
         self._use_detector = use_detector
@@ -152,6 +181,100 @@ class ControllerCore:
         """The last command released to the relay."""
         return self._command_on
 
+    @property
+    def mode(self) -> Mode:
+        return self._mode
+
+    @property
+    def blasting(self) -> bool:
+        """A manual blast is under way (until the step or heartbeat that ends it)."""
+        return self._blast_end > -math.inf
+
+    def command_lease(self, now: float) -> float:
+        """End of the lease an ON sent now would carry."""
+        if self.blasting:
+            return min(self._blast_end, now + self._blast.lease_s)
+        return self.lease_end(now)
+
+    def status(self, now: float) -> OperatorStatus:
+        decision = self._decision
+        would_apply = decision is not None and decision.apply
+        if self.blasting or self._mode is Mode.AUTOMATIC:
+            reason = self._reason
+        elif self._mode is Mode.OFF:
+            reason = 'mode off: no application'
+        elif decision is None:
+            reason = 'advisory: no decision yet'
+        elif would_apply:
+            reason = f'advisory: would treat here: {decision.detail}'
+        else:
+            reason = f'advisory: {decision.reason.value}: {decision.detail}'
+        return OperatorStatus(
+            mode=self._mode, would_apply=would_apply, command_on=self._command_on,
+            reason=reason, blast_remaining_s=max(0.0, self._blast_end - now),
+            last_request_id=self._ledger.last_id,
+            rate=decision.rate if would_apply else None)
+
+    # --- the operator ----------------------------------------------------------------
+    def set_mode(self, name: str, request_id: int, now: float
+                 ) -> tuple[RequestResult, list[Command]]:
+        """Request `name` as the mode; a leaving of `automatic` stops a spot at once
+        (a blast under way goes on, except into `off`). A repeated `request_id` gets its
+        first answer and changes nothing."""
+        repeated = self._ledger.answered(request_id)
+        if repeated is not None:
+            self.counts.duplicate_requests += 1
+            return repeated, []
+        self.counts.mode_requests += 1
+        commands: list[Command] = []
+        try:
+            mode = parse_mode(name)
+        except UnknownNameError as error:
+            self.counts.rejected_requests += 1
+            result = RequestResult(False, str(error), self._mode)
+        else:
+            if mode is self._mode:
+                result = RequestResult(True, f'mode already {mode.value}', mode)
+            else:
+                old, self._mode = self._mode, mode
+                self.counts.mode_changes += 1
+                result = RequestResult(True, f'mode {old.value} -> {mode.value}', mode)
+                commands = self._leave_automatic(now, mode)
+        self._ledger.remember(request_id, result)
+        return result, commands
+
+    def manual_blast(self, now: float) -> tuple[RequestResult, list[Command]]:
+        """One press: ON for `BlastConfig.duration_s` from now, whatever the friction
+        (a press during a blast starts it again from now). Refused in mode `off`."""
+        self.counts.blast_presses += 1
+        if self._mode is Mode.OFF:
+            self.counts.blasts_refused += 1
+            return RequestResult(False, 'manual blast refused: mode is off', self._mode), []
+        self._scheduler.cancel_pending()
+        self._wheel_on = False
+        self._last_edge_time = -math.inf
+        self._blast_end = now + self._blast.duration_s
+        self._command_on = True
+        self._reason = (f'manual blast: {self._blast.duration_s:g} s '
+                        f'(press {self.counts.blast_presses})')
+        return (RequestResult(True, self._reason, self._mode),
+                [self._command(True, now, now, False, 0.0)])
+
+    def _leave_automatic(self, now: float, mode: Mode) -> list[Command]:
+        if mode is Mode.OFF and self.blasting:
+            self._blast_end = -math.inf
+            return self._stop(now, 'stop: mode off', late=False)
+        if mode is Mode.AUTOMATIC or self.blasting:
+            return []
+        self.law.reset()  # back in automatic, the next spot starts fresh
+        if self._wheel_on or self._command_on or self._scheduler.pending:
+            return self._stop(now, f'stop: mode {mode.value}', late=False)
+        return []
+
+    def _end_blast(self, now: float) -> list[Command]:
+        self._blast_end = -math.inf
+        return self._stop(now, 'stop: manual blast ended', late=False)
+
     def lease_end(self, now: float) -> float:
         """When an ON decided on the current inputs must end: the first input to go stale
         (never later than `estimate_s` from now)."""
@@ -172,6 +295,10 @@ class ControllerCore:
         self._decision = decision
         if decision.apply:
             self._rate = decision.rate
+        if self.blasting:
+            return commands + (self._end_blast(now) if now >= self._blast_end else [])
+        if self._mode is not Mode.AUTOMATIC:
+            return commands
         if decision.alert:
             commands += self._fault_off(now, decision)
         elif decision.apply != self._wheel_on:
@@ -187,7 +314,12 @@ class ControllerCore:
 
     def heartbeat(self, now: float) -> list[Command]:
         """The current command with its lease renewed from the current inputs; an ON
-        whose inputs have gone stale since the last step is switched OFF instead."""
+        whose inputs have gone stale since the last step is switched OFF instead; so is
+        a manual blast that has run its time."""
+        if self.blasting:
+            if now >= self._blast_end:
+                return self._end_blast(now)
+            return [self._command(True, now, now, False, 0.0)]
         if self._command_on and self.lease_end(now) <= now:
             return self._stop(now, 'stop: lease expired: an input went stale', late=False)
         return [self._command(self._command_on, now, now, False, 0.0)]
@@ -246,6 +378,7 @@ class ControllerCore:
     def _restart_control(self) -> None:
         self._scheduler = ApplicationScheduler(self._timing)
         self._wheel_on = self._command_on = False
+        self._blast_end = -math.inf
         self._last_edge_time = -math.inf
         self._rate: RateEntry | None = None
         self._decision: ControlDecision | None = None
@@ -292,7 +425,7 @@ class ControllerCore:
     def _command(self, on: bool, effect_time: float, now: float, late: bool,
                  lost_length_m: float) -> Command:
         return Command(on=on, effect_time=effect_time,
-                       valid_until=self.lease_end(now) if on else 0.0, late=late,
+                       valid_until=self.command_lease(now) if on else 0.0, late=late,
                        lost_length_m=lost_length_m, reason=self._reason,
                        rate=self._rate if on else None)
 

@@ -1,4 +1,4 @@
-"""The controller's state machine: every path to ON is bounded in time.
+"""The controller's state machine: every path to ON is bounded in time, the operator's too.
 
 A truck 6 m of wheel-to-spreader behind its friction wheel at 10 m/s on ice at 10 °F;
 the inputs arrive as the nodes would send them, at 40 Hz (estimates, speed) and 10 Hz
@@ -20,6 +20,8 @@ from applicator_control.controller_core import (
     Freshness,
     FrictionDecision,
 )
+from applicator_control.errors import ConfigurationError, UnknownNameError
+from applicator_control.operator_modes import BlastConfig, Mode, parse_mode
 from snowplow_runtime.units import fahrenheit_to_celsius
 
 COLD_C = fahrenheit_to_celsius(10.0)
@@ -195,3 +197,139 @@ def test_no_lease_without_inputs():
     assert core.lease_end(0.0) == -math.inf
     [beat] = core.heartbeat(0.0)
     assert not beat.on and beat.valid_until == 0.0
+
+
+# --- the operator: modes and the manual blast ---------------------------------------
+BLAST_S = 5.0
+
+
+def press(truck: Truck) -> None:
+    result, commands = truck.core.manual_blast(truck.t)
+    assert result.success, result.message
+    truck.commands += [(truck.t, c) for c in commands]
+
+
+def choose(truck: Truck, mode: str, request_id: int) -> None:
+    result, commands = truck.core.set_mode(mode, request_id, truck.t)
+    assert result.success, result.message
+    truck.commands += [(truck.t, c) for c in commands]
+
+
+def dry(truck: Truck) -> None:
+    truck.mu, truck.decision, truck.change_time = 0.9, FrictionDecision.HIGH, truck.t
+
+
+def test_advisory_runs_the_law_and_keeps_the_commands_off():
+    truck = Truck()
+    choose(truck, 'advisory', 1)
+    truck.run(3.0)
+    assert truck.commands and not any(c.on for _, c in truck.commands)
+    status = truck.core.status(truck.t)
+    assert status.mode is Mode.ADVISORY and status.would_apply and not status.command_on
+    assert 'would treat here' in status.reason and status.rate is not None
+    dry(truck)
+    truck.run(2.0)
+    assert not truck.core.status(truck.t).would_apply
+
+
+def test_leaving_automatic_during_a_spot_is_off_at_once_and_coming_back_treats_again():
+    truck = Truck()
+    truck.run(3.0)
+    assert truck.on
+    for mode, request_id in (('advisory', 1), ('off', 2)):
+        choose(truck, 'automatic', request_id + 10)
+        truck.run(3.0)
+        assert truck.on
+        left = truck.t
+        choose(truck, mode, request_id)
+        assert not truck.on and first_off_after(truck, left) == left
+        truck.run(2.0)
+        assert not any(c.on for when, c in truck.commands if when > left)
+        assert truck.core.status(truck.t).reason.startswith(
+            'mode off' if mode == 'off' else 'advisory: would treat here')
+    assert truck.core.counts.mode_changes == 3
+
+
+def test_a_manual_blast_on_a_dry_road_ends_by_itself_and_every_on_is_leased_to_its_end():
+    truck = Truck()
+    dry(truck)
+    truck.run(2.0)
+    assert not truck.on
+    pressed = truck.t
+    press(truck)
+    assert truck.on
+    truck.run(BLAST_S + 2.0)
+    assert not truck.on
+    ended = next(when for when, c in truck.commands if when > pressed and not c.on)
+    assert ended - pressed == pytest.approx(BLAST_S, abs=0.011)
+    ons = [(when, c) for when, c in truck.commands if when >= pressed and c.on]
+    assert len(ons) >= BLAST_S / 0.2 - 1, 'the heartbeat renews the blast'
+    for when, c in ons:
+        assert c.valid_until <= min(pressed + BLAST_S, when + FRESH.estimate_s) + 1e-9
+        assert c.reason.startswith('manual blast')
+    assert not any(c.on for when, c in truck.commands if when > ended)
+    assert truck.core.status(truck.t).reason == 'stop: manual blast ended'
+
+
+def test_a_blast_ignores_a_sensor_fault_but_a_silent_controller_lets_its_lease_run_out():
+    truck = Truck()
+    press(truck)
+    truck.sending['estimate'] = truck.sending['temperature'] = False
+    truck.run(3.0)
+    assert truck.on, 'a fault of the sensors does not stop what the driver asked for'
+    _, last = truck.commands[-1]
+    assert 0.0 < last.valid_until - truck.t <= FRESH.estimate_s
+    truck.t += 1.0  # the controller stopped: nothing renews the lease
+    assert last.valid_until < truck.t
+
+
+def test_a_blast_in_advisory_spreads_and_in_off_is_refused():
+    truck = Truck()
+    dry(truck)
+    choose(truck, 'advisory', 1)
+    press(truck)
+    truck.run(1.0)
+    assert truck.on
+    choose(truck, 'off', 2)
+    assert not truck.on and not truck.core.blasting
+    result, commands = truck.core.manual_blast(truck.t)
+    assert not result.success and not commands and 'mode is off' in result.message
+    assert truck.core.counts.blast_presses == 2 and truck.core.counts.blasts_refused == 1
+
+
+def test_a_second_press_starts_the_blast_again_and_a_clock_jump_stops_it():
+    truck = Truck()
+    dry(truck)
+    press(truck)
+    truck.run(3.0)
+    press(truck)
+    truck.run(BLAST_S - 0.5)
+    assert truck.on and truck.core.status(truck.t).blast_remaining_s == pytest.approx(0.5)
+    truck.t -= 30.0
+    commands = truck.core.step(truck.t)
+    assert commands and not commands[-1].on and not truck.core.blasting
+
+
+def test_a_repeated_request_id_is_answered_once_and_applied_once():
+    truck = Truck()
+    first, _ = truck.core.set_mode('advisory', 7, truck.t)
+    again, _ = truck.core.set_mode('advisory', 7, truck.t)
+    assert first.success and again.success and again.duplicate and not first.duplicate
+    late, _ = truck.core.set_mode('off', 7, truck.t)  # a stale retry under a used id
+    assert late.duplicate and truck.core.mode is Mode.ADVISORY
+    bad, _ = truck.core.set_mode('manual', 8, truck.t)
+    assert not bad.success and 'unknown mode' in bad.message
+    counts = truck.core.counts
+    assert (counts.mode_changes, counts.mode_requests, counts.duplicate_requests,
+            counts.rejected_requests) == (1, 2, 2, 1)
+    assert truck.core.status(truck.t).last_request_id == 8
+
+
+def test_mode_names_and_blast_bounds_are_checked():
+    assert parse_mode(' Advisory ') is Mode.ADVISORY
+    with pytest.raises(UnknownNameError, match='automatic, advisory, off'):
+        parse_mode('auto')
+    for bad in (0.0, 10.5):
+        with pytest.raises(ConfigurationError):
+            BlastConfig(duration_s=bad)
+    BlastConfig(duration_s=10.0)
