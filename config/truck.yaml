@@ -50,6 +50,10 @@ controller_node:
     condition: snow
     wheel_to_spreader_m: 6.0      # measure on the truck: friction wheel to spinner
     response_s: 0.1               # measure: command to material on the road
+    mode: advisory                # the safe start: the law shows where it would treat, the
+                                  # driver chooses automatic from the cab (~/set_mode)
+    mode_state_file: /var/lib/snowplow/controller_mode.json  # the driver's choice survives
+                                  # a restart of the controller
 
 relay_node:
   ros__parameters:

@@ -16,10 +16,16 @@ set(msg_files
   "msg/ApplicatorState.msg"
   "msg/PiezoVoltage.msg"
   "msg/SlipAngleEstimate.msg"
+  "msg/ControllerStatus.msg"
+)
+
+set(srv_files
+  "srv/SetMode.srv"
 )
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   ${msg_files}
+  ${srv_files}
   DEPENDENCIES builtin_interfaces std_msgs
 )
 

@@ -7,10 +7,17 @@ The current command is repeated every `heartbeat_period_s` with its lease renewe
 the inputs, so the relay switches OFF by itself when this node or any input stops. A
 fault switches OFF at once and raises an alert on `/diagnostics`; a clock jump or a
 stall restarts control and warns. A second status reports the relay's feedback.
+
+The operator chooses the mode (`~/set_mode`, or the `mode` parameter): `automatic`,
+`advisory` (the law runs, the commands stay OFF) or `off`; `~/manual_blast` spreads for
+`manual_blast_s` whatever the friction. The mode is kept in `mode_state_file` (when set)
+and read back at start-up; `applicator/controller_status` (latched) and a third status
+on /diagnostics show the mode, what the law would do and every request.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
 import time
 
 from builtin_interfaces.msg import Time as TimeMsg
@@ -26,6 +33,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
 from sensor_msgs.msg import Temperature
+from std_srvs.srv import Trigger
 
 from applicator_control.application_timing import TimingConfig
 from applicator_control.control_law import ControlLawConfig, SpotTreatmentControlLaw
@@ -34,20 +42,32 @@ from applicator_control.controller_core import (
     ControllerCore,
     Freshness,
     FrictionDecision,
+    OperatorStatus,
 )
 from applicator_control.errors import (
     ApplicatorControlError,
     ConfigurationError,
     InvalidInputError,
+    UnknownNameError,
+)
+from applicator_control.mode_store import load_mode, save_mode
+from applicator_control.operator_modes import (
+    MAX_BLAST_S,
+    BlastConfig,
+    Mode,
+    RequestResult,
+    parse_mode,
 )
 from applicator_control.qos import COMMAND_QOS, DECISION_QOS, ESTIMATE_QOS, STATE_QOS
 from friction_msgs.msg import (
     ApplicationCommand,
     ApplicatorState,
+    ControllerStatus,
     FrictionEstimate,
     WheelSamples,
 )
 from friction_msgs.msg import FrictionDecision as FrictionDecisionMsg
+from friction_msgs.srv import SetMode
 from snowplow_runtime.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
 from snowplow_runtime.node_main import run_node
 from snowplow_runtime.units import fahrenheit_to_celsius
@@ -78,6 +98,7 @@ TIMING_PARAMETERS = {
                          (0.001, 0.05)),
     'heartbeat_period_s': (0.2, 's between repeats of the current command (at most a '
                            'quarter of the relay watchdog)', (0.02, 0.25)),
+    'manual_blast_s': (5.0, 's a manual blast spreads for, per press', (0.5, MAX_BLAST_S)),
 }
 """Safety timing and geometry: bounded, set at start-up only."""
 
@@ -111,14 +132,24 @@ class ControllerNode(Node):
         except ParameterException as error:
             raise ConfigurationError(f'bad parameter: {error}') from None
         p = self.get_parameter
+        self._state_file = Path(p('mode_state_file').value) if p('mode_state_file').value \
+            else None
+        mode = self._start_mode()
         self._core = ControllerCore(
             SpotTreatmentControlLaw(self._law_config(self._parameter_values())),
             TimingConfig(wheel_to_spreader_m=p('wheel_to_spreader_m').value,
                          response_s=p('response_s').value),
             Freshness(estimate_s=p('estimate_timeout_s').value,
                       decision_s=p('decision_timeout_s').value, stall_s=p('stall_s').value),
-            use_detector=p('use_detector_decision').value)
+            use_detector=p('use_detector_decision').value, mode=mode,
+            blast=BlastConfig(duration_s=p('manual_blast_s').value,
+                              lease_s=p('estimate_timeout_s').value))
+        self._syncing_mode = False  # the node itself sets `mode` after a service request
+        self._status_key: tuple | None = None
+        if mode.value != p('mode').value:
+            self.set_parameters([Parameter('mode', value=mode.value)])
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.get_logger().info(f'mode {mode.value} at start-up')
         self._rejected_speeds = 0
         self._jumps_seen = 0
         self._clock_jump: tuple[float, str] | None = None  # (wall time, what happened)
@@ -127,6 +158,10 @@ class ControllerNode(Node):
 
         self._command_pub = self.create_publisher(
             ApplicationCommand, 'applicator/command', COMMAND_QOS)
+        self._status_pub = self.create_publisher(
+            ControllerStatus, 'applicator/controller_status', STATE_QOS)
+        self.create_service(SetMode, '~/set_mode', self._on_set_mode)
+        self.create_service(Trigger, '~/manual_blast', self._on_manual_blast)
         self._diagnostics = DiagnosticsPublisher(self)
         self.create_subscription(FrictionEstimate, 'friction/estimate', self._on_estimate,
                                  ESTIMATE_QOS)
@@ -158,6 +193,30 @@ class ControllerNode(Node):
         self.declare_parameter('use_detector_decision', True, ParameterDescriptor(
             description='low friction from the change detector (else from mu thresholds)',
             read_only=True))
+        self.declare_parameter('mode', Mode.AUTOMATIC.value, ParameterDescriptor(
+            description='automatic | advisory | off; at start-up the mode state file, when '
+                        'there is one, wins'))
+        self.declare_parameter('mode_state_file', '', ParameterDescriptor(
+            description='file keeping the mode across restarts; empty: not kept',
+            read_only=True))
+
+    def _start_mode(self) -> Mode:
+        """The saved mode, else the `mode` parameter; a damaged state file is set aside
+        (renamed *.bad) and reported, and the parameter decides."""
+        try:
+            default = parse_mode(self.get_parameter('mode').value)
+        except UnknownNameError as error:
+            raise ConfigurationError(str(error)) from None
+        if self._state_file is None:
+            return default
+        try:
+            saved = load_mode(self._state_file)
+        except ConfigurationError as error:
+            aside = self._state_file.with_name(self._state_file.name + '.bad')
+            self._state_file.replace(aside)
+            self.get_logger().error(f'{error}; kept as {aside}, mode {default.value}')
+            return default
+        return default if saved is None else saved
 
     def _parameter_values(self) -> dict[str, object]:
         names = [*LAW_PARAMETERS, 'material', 'condition', 'trend']
@@ -174,6 +233,11 @@ class ControllerNode(Node):
             trend=values['trend'])
 
     def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        for param in params:
+            if param.name == 'mode' and not self._syncing_mode:
+                result = self._request_mode(str(param.value), 0, 'parameter')
+                if not result.success:
+                    return SetParametersResult(successful=False, reason=result.message)
         values = self._parameter_values()
         changed = {p.name: p.value for p in params if p.name in values}
         if not changed:
@@ -185,6 +249,68 @@ class ControllerNode(Node):
         self._core.replace_law(law)
         self.get_logger().info(f'control law parameters changed: {changed}')
         return SetParametersResult(successful=True)
+
+    # --- the operator ---------------------------------------------------------------
+    def _on_set_mode(self, request: SetMode.Request, response: SetMode.Response
+                     ) -> SetMode.Response:
+        result = self._request_mode(request.mode, request.request_id, 'service')
+        if result.success and not result.duplicate and result.mode.value != \
+                self.get_parameter('mode').value:
+            self._syncing_mode = True
+            try:
+                self.set_parameters([Parameter('mode', value=result.mode.value)])
+            finally:
+                self._syncing_mode = False
+        response.success, response.message = result.success, result.message
+        response.mode = result.mode.value
+        return response
+
+    def _request_mode(self, name: str, request_id: int, via: str) -> RequestResult:
+        """Apply one mode request, log it, save the mode and publish what changed."""
+        result, commands = self._core.set_mode(name, request_id, self._now())
+        for command in commands:
+            self._publish(command)
+        log = self.get_logger()
+        what = f'mode request {request_id} via {via}: {name!r}: {result.message}'
+        if result.duplicate:
+            log.warning(f'{what} (a repeat: answered again, not applied again)')
+        elif not result.success:
+            log.warning(what)
+        else:
+            log.info(what)
+            if self._state_file is not None:
+                try:
+                    save_mode(self._state_file, result.mode, request_id)
+                except OSError as error:
+                    log.error(f'mode {result.mode.value} not saved: {error}')
+                    result = RequestResult(True, f'{result.message} (not saved: {error})',
+                                           result.mode)
+        self._publish_status()
+        return result
+
+    def _on_manual_blast(self, _request: Trigger.Request, response: Trigger.Response
+                         ) -> Trigger.Response:
+        result, commands = self._core.manual_blast(self._now())
+        for command in commands:
+            self._publish(command)
+        (self.get_logger().info if result.success else self.get_logger().warning)(
+            f'manual blast press {self._core.counts.blast_presses}: {result.message}')
+        self._publish_status()
+        response.success, response.message = result.success, result.message
+        return response
+
+    def _publish_status(self) -> None:
+        status: OperatorStatus = self._core.status(self._now())
+        msg = ControllerStatus(
+            mode=status.mode.value, would_apply=status.would_apply,
+            command_on=status.command_on, reason=status.reason,
+            blast_remaining_s=status.blast_remaining_s,
+            last_request_id=status.last_request_id,
+            blast_presses=self._core.counts.blast_presses,
+            rate_lb_per_lane_mile=status.rate.default_lb_per_lane_mile if status.rate else 0.0)
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self._status_key = (status.mode, status.would_apply, status.command_on, status.reason)
+        self._status_pub.publish(msg)
 
     # --- inputs -----------------------------------------------------------------------
     def _on_estimate(self, msg: FrictionEstimate) -> None:
@@ -239,10 +365,15 @@ class ControllerNode(Node):
                     f'too fast to treat the spot exactly: {command.lost_length_m:.2f} m '
                     f'{"missed" if command.on else "over-treated"}')
             self._publish(command)
+        status = self._core.status(self._now())
+        if (status.mode, status.would_apply, status.command_on, status.reason) \
+                != self._status_key:
+            self._publish_status()
 
     def _heartbeat(self) -> None:
         for command in self._core.heartbeat(self._now()):
             self._publish(command)
+        self._publish_status()
 
     def _publish(self, command: Command) -> None:
         rate = command.rate
@@ -283,7 +414,7 @@ class ControllerNode(Node):
             'low_friction': decision.low_friction, 'pending_edges': scheduler.pending,
             'late_edges': core.late_edges, 'rejected_speed_samples': self._rejected_speeds,
             'clock_jumps': core.clock_jumps,
-            'lease_left_s': f'{max(0.0, core.lease_end(self._now()) - self._now()):.3f}'
+            'lease_left_s': f'{max(0.0, core.command_lease(self._now()) - self._now()):.3f}'
             if core.command_on else '',
             'missed_length_m': f'{scheduler.cumulative_missed_m:.2f}',
             'overrun_length_m': f'{scheduler.cumulative_overrun_m:.2f}',
@@ -291,7 +422,25 @@ class ControllerNode(Node):
         self._diagnostics.publish(
             self._diagnostics.status('applicator control law', level, message, 'applicator',
                                      values),
-            self._relay_feedback())
+            self._relay_feedback(), self._operator_report())
+
+    def _operator_report(self) -> DiagnosticStatus:
+        """The mode and every request of the operator."""
+        core = self._core
+        status = core.status(self._now())
+        level = WARN if status.mode is Mode.OFF else OK
+        message = f'mode {status.mode.value}: {status.reason}'
+        counts = core.counts
+        values = {'mode': status.mode.value, 'would_apply': status.would_apply,
+                  'blasting': core.blasting,
+                  'blast_remaining_s': f'{status.blast_remaining_s:.1f}',
+                  'mode_changes': counts.mode_changes, 'mode_requests': counts.mode_requests,
+                  'duplicate_requests': counts.duplicate_requests,
+                  'rejected_requests': counts.rejected_requests,
+                  'last_request_id': status.last_request_id,
+                  'blast_presses': counts.blast_presses,
+                  'blasts_refused': counts.blasts_refused}
+        return self._diagnostics.status('operator', level, message, 'applicator', values)
 
     def _relay_feedback(self) -> DiagnosticStatus:
         """Whether the relay reports, and its fault: the node that drives the output."""

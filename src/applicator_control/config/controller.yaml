@@ -18,3 +18,8 @@ controller_node:
     estimate_timeout_s: 0.5       # s; an older friction estimate is invalid
     control_period_s: 0.01        # s between evaluations of the law and the schedule
     heartbeat_period_s: 0.2       # s between repeats of the current command (relay watchdog)
+    manual_blast_s: 5.0           # s one press of ~/manual_blast spreads for (at most 10 s)
+    mode: automatic               # automatic | advisory (the law runs, relay stays OFF) | off;
+                                  # config/truck.yaml starts the truck in advisory
+    mode_state_file: ''           # file keeping the mode across restarts ('' = not kept);
+                                  # when it exists it wins over `mode` at start-up
