@@ -8,7 +8,8 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test', 'bench']),
-    package_data={package_name: ['data/*.csv']},
+    package_data={package_name: ['data/*.csv'],
+                  f'{package_name}.cab_display': ['static/*']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
@@ -27,6 +28,7 @@ setup(
         'console_scripts': [
             'controller_node = applicator_control.controller_node:main',
             'relay_node = applicator_control.relay_node:main',
+            'cab_display_node = applicator_control.cab_display.node:main',
         ],
     },
 )

@@ -1,0 +1,152 @@
+"""The in-cab display in a real headless Chromium, against the running graph.
+
+The installed relay, controller and cab_display_node, fed a cold icy road from the test:
+the page shows what was published, its buttons reach the controller and change what the
+relay does, a manual blast ends by itself, and stale data and a lost connection are shown.
+The first test saves the page as docs/figures/cab_display.png.
+"""
+
+from __future__ import annotations
+
+import socket
+
+from cab_browser import chromium, free_port
+import pytest
+from road_feed import RoadFeed
+from selenium.common.exceptions import TimeoutException
+from selenium.webdriver.common.by import By
+from selenium.webdriver.support.ui import WebDriverWait
+
+from applicator_control.qos import STATE_QOS
+from friction_msgs.msg import ApplicatorState
+
+from node_processes import WORKSPACE, finish, interrupt, start
+from topic_probe import TopicProbe
+
+SCREENSHOT = WORKSPACE / 'docs' / 'figures' / 'cab_display.png'
+BLAST_S = 2.0
+
+
+class Cab:
+    """The graph, the road and the page."""
+
+    def __init__(self, probe: TopicProbe, road: RoadFeed, driver, display) -> None:
+        self.probe, self.road, self.driver, self.display = probe, road, driver, display
+
+    def text(self, element_id: str) -> str:
+        return self.driver.find_element(By.ID, element_id).text
+
+    def classes(self, element_id: str) -> str:
+        return self.driver.find_element(By.ID, element_id).get_attribute('class')
+
+    def shows(self, predicate, timeout: float = 10.0) -> bool:
+        try:
+            WebDriverWait(self.driver, timeout, poll_frequency=0.05).until(
+                lambda _: predicate())
+        except TimeoutException:
+            return False
+        return True
+
+    def relay_on(self) -> bool:
+        states = self.probe.messages('/applicator/state')
+        return bool(states) and states[-1].applicator_on
+
+    def press(self, button_id: str) -> None:
+        self.driver.find_element(By.ID, button_id).click()
+
+
+@pytest.fixture(scope='module')
+def cab(tmp_path_factory):
+    state_file = tmp_path_factory.mktemp('cab') / 'controller_mode.json'
+    port = free_port()
+    with TopicProbe('cab_probe') as probe:
+        probe.record('/applicator/state', ApplicatorState, STATE_QOS)
+        nodes = [
+            start('applicator_control', 'relay_node', '--ros-args', '-p', 'watchdog_s:=1.0',
+                  '-p', 'state_period_s:=0.05'),
+            start('applicator_control', 'controller_node', '--ros-args',
+                  '-p', 'mode:=automatic', '-p', f'mode_state_file:={state_file}',
+                  '-p', f'manual_blast_s:={BLAST_S}'),
+        ]
+        display = start('applicator_control', 'cab_display_node', '--ros-args',
+                        '-p', f'port:={port}')
+        nodes.append(display)
+        try:
+            with RoadFeed(probe) as road, chromium() as driver:
+                assert road.wait_for_subscribers(('estimate', 'decision', 'pavement'))
+                cab = Cab(probe, road, driver, display)
+                assert probe.wait_for(lambda: display.poll() is not None or _listening(port),
+                                      20), display.output()
+                driver.get(f'http://127.0.0.1:{port}/')
+                yield cab
+        finally:
+            for node in nodes:
+                if node.poll() is None:
+                    code, output = interrupt(node)
+                    assert code == 0, output
+                else:
+                    finish(node)
+
+
+def _listening(port: int) -> bool:
+    with socket.socket() as s:
+        return s.connect_ex(('127.0.0.1', port)) == 0
+
+
+def test_the_page_shows_what_the_graph_published(cab):
+    assert cab.shows(lambda: cab.text('mu') == '0.15'), cab.text('mu')
+    assert 'band-red' in cab.classes('friction-card')
+    assert cab.shows(lambda: cab.text('pavement') == '10 °F')
+    assert cab.text('air') == '18 °F' and cab.text('speed') == '30 mph'
+    assert cab.text('decision') == 'LOW FRICTION'
+    assert cab.shows(lambda: cab.text('mode') == 'AUTOMATIC')
+    assert cab.shows(lambda: cab.text('applicator') == 'SPREADING' and cab.relay_on())
+    assert cab.shows(lambda: cab.text('spot').startswith('treating: '))
+    assert cab.text('material') == '—', 'no treatment record in this graph'
+    assert 'active' in cab.classes('btn-automatic')
+    assert cab.driver.execute_script('return window.cabSnapshots') >= 5
+    SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
+    assert cab.driver.save_screenshot(str(SCREENSHOT))
+
+
+def test_advisory_pressed_on_the_page_keeps_the_relay_off_on_ice(cab):
+    assert cab.shows(cab.relay_on)
+    cab.press('btn-advisory')
+    assert cab.shows(lambda: cab.text('mode') == 'ADVISORY')
+    assert cab.shows(lambda: not cab.relay_on(), 2)
+    assert cab.text('advice').startswith('WOULD TREAT HERE')
+    assert cab.text('reply').startswith('✔ mode automatic -> advisory')
+    assert not cab.shows(cab.relay_on, 1.5), 'advisory: the relay stays OFF on ice'
+    assert cab.text('applicator') == 'off'
+
+
+def test_a_manual_blast_from_the_page_ends_by_itself(cab):
+    cab.road.mu, cab.road.low = 0.9, False
+    assert cab.shows(lambda: 'band-green' in cab.classes('friction-card'))
+    cab.press('btn-blast')
+    assert cab.shows(lambda: cab.relay_on() and cab.text('applicator') == 'SPREADING', 3)
+    assert cab.shows(lambda: cab.text('btn-blast').startswith('BLAST ')
+                     and cab.text('btn-blast').endswith(' s'), 2)
+    assert cab.shows(lambda: not cab.relay_on() and cab.text('applicator') == 'off',
+                     BLAST_S + 1.5), 'the blast ends by itself'
+    assert cab.text('btn-blast') == 'BLAST'
+
+
+def test_stale_data_is_shown(cab):
+    assert cab.text('banner') == ''
+    cab.road.silent.add('estimate')
+    try:
+        assert cab.shows(lambda: 'DATA STALE' in cab.text('banner'), 5)
+        assert 'old' in cab.classes('mu')
+        assert cab.shows(lambda: 'friction data stale' in cab.text('faults'), 2)
+        assert cab.shows(lambda: 'friction estimate' in cab.text('faults'), 3), \
+            'the controller reports the missing estimate on /diagnostics'
+    finally:
+        cab.road.silent.clear()
+    assert cab.shows(lambda: cab.text('banner') == '' and 'old' not in cab.classes('mu'), 5)
+
+
+def test_a_lost_connection_is_shown(cab):
+    code, output = interrupt(cab.display)
+    assert code == 0, output
+    assert cab.shows(lambda: 'CONNECTION LOST' in cab.text('banner'), 3)
