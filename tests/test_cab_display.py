@@ -146,6 +146,28 @@ def test_stale_data_is_shown(cab):
     assert cab.shows(lambda: cab.text('banner') == '' and 'old' not in cab.classes('mu'), 5)
 
 
+FITS = """
+const root = document.documentElement;
+const buttons = [...document.querySelectorAll('button')].map((b) => b.getBoundingClientRect());
+return [root.scrollWidth - root.clientWidth,
+        Math.min(...buttons.map((r) => Math.min(r.width, r.height)))];
+"""
+
+
+def test_the_page_fits_a_small_screen_at_200_percent_and_has_a_day_theme(cab):
+    with chromium(zoom=2.0) as zoomed:
+        zoomed.get(cab.driver.current_url)
+        WebDriverWait(zoomed, 10).until(
+            lambda d: d.execute_script('return window.cabSnapshots') > 0)
+        overflow, smallest = zoomed.execute_script(FITS)
+    assert overflow <= 0, 'no sideways scrolling at 200 % on 1024x600'
+    assert smallest >= 44, 'buttons stay large enough for a gloved finger'
+    cab.press('btn-theme')
+    assert cab.driver.execute_script('return document.documentElement.dataset.theme') == 'day'
+    assert cab.text('btn-theme') == 'NIGHT'
+    cab.press('btn-theme')
+
+
 def test_a_lost_connection_is_shown(cab):
     code, output = interrupt(cab.display)
     assert code == 0, output
