@@ -21,7 +21,7 @@ from std_msgs.msg import Header
 from applicator_control.qos import ESTIMATE_QOS
 from friction_msgs.msg import FrictionEstimate
 
-from _paths import isolate_dds, RESULTS  # also puts scripts/ and tests/ on sys.path
+from _paths import RESULTS, isolate_dds  # also puts scripts/ and tests/ on sys.path
 from cab_browser import chromium, free_port
 from node_processes import interrupt, start
 from topic_probe import TopicProbe
@@ -81,6 +81,8 @@ def main() -> int:
             layouts['1024x600 200 % night'] = zoomed.execute_script(FITS)
     finally:
         code, output = interrupt(display)
+        if code != 0:
+            print(output)
     latency_ms = np.array([shown_ms - stamp * 1000.0 for stamp, shown_ms in shown])
     print(f'estimates sent: {sent} at {args.rate:g} Hz; drawn: {len(latency_ms)}; '
           f'snapshots received: {snapshots} (push period {args.push_period:g} s)')

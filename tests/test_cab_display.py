@@ -10,9 +10,7 @@ from __future__ import annotations
 
 import socket
 
-from cab_browser import chromium, free_port
 import pytest
-from road_feed import RoadFeed
 from selenium.common.exceptions import TimeoutException
 from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import WebDriverWait
@@ -20,7 +18,9 @@ from selenium.webdriver.support.ui import WebDriverWait
 from applicator_control.qos import STATE_QOS
 from friction_msgs.msg import ApplicatorState
 
+from cab_browser import chromium, free_port
 from node_processes import WORKSPACE, finish, interrupt, start
+from road_feed import RoadFeed
 from topic_probe import TopicProbe
 
 SCREENSHOT = WORKSPACE / 'docs' / 'figures' / 'cab_display.png'

@@ -12,6 +12,7 @@ from friction_msgs.msg import (
     FrictionDecision,
     FrictionEstimate,
 )
+
 from node_processes import WORKSPACE
 
 LAYOUT = WORKSPACE / 'docs' / 'foxglove' / 'snowplow_layout.json'

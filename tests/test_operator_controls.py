@@ -14,7 +14,6 @@ from graph_runner import latest_values
 import pytest
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
-from road_feed import RoadFeed
 from std_srvs.srv import Trigger
 
 from applicator_control.qos import STATE_QOS
@@ -22,6 +21,7 @@ from friction_msgs.msg import ApplicatorState, ControllerStatus
 from friction_msgs.srv import SetMode
 
 from node_processes import finish, interrupt, start
+from road_feed import RoadFeed
 from topic_probe import TopicProbe
 
 BLAST_S = 2.0
