@@ -19,11 +19,13 @@ from applicator_control.qos import STATE_QOS
 from friction_msgs.msg import ApplicatorState
 
 from cab_browser import chromium, free_port
-from node_processes import WORKSPACE, finish, interrupt, start
+from node_processes import INSTALL, WORKSPACE, finish, interrupt, start
 from road_feed import RoadFeed
 from topic_probe import TopicProbe
 
 SCREENSHOT = WORKSPACE / 'docs' / 'figures' / 'cab_display.png'
+CONFIG = INSTALL / 'applicator_control' / 'share' / 'applicator_control' / 'config' / \
+    'cab_display.yaml'
 BLAST_S = 2.0
 
 
@@ -69,7 +71,7 @@ def cab(tmp_path_factory):
                   '-p', f'manual_blast_s:={BLAST_S}'),
         ]
         display = start('applicator_control', 'cab_display_node', '--ros-args',
-                        '-p', f'port:={port}')
+                        '--params-file', str(CONFIG), '-p', f'port:={port}')
         nodes.append(display)
         try:
             with RoadFeed(probe) as road, chromium() as driver:
