@@ -14,6 +14,7 @@ import pytest
 from selenium.common.exceptions import TimeoutException
 from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import WebDriverWait
+from sensor_msgs.msg import JointState
 
 from applicator_control.qos import STATE_QOS
 from friction_msgs.msg import ApplicatorState
@@ -109,6 +110,14 @@ def test_the_page_shows_what_the_graph_published(cab):
     assert cab.driver.execute_script('return window.cabSnapshots') >= 5
     SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
     assert cab.driver.save_screenshot(str(SCREENSHOT))
+
+
+def test_the_material_of_the_shift_is_shown_once_a_node_publishes_it(cab):
+    """The treatment record's totals pair names with amounts; any message type that does
+    (here sensor_msgs/JointState: `name` with `position`) is shown."""
+    totals = cab.probe.publisher('/treatment/material', JointState, STATE_QOS)
+    totals.publish(JointState(name=['winter_sand', 'salt_brine_prewet'], position=[12.5, 3.0]))
+    assert cab.shows(lambda: cab.text('material') == 'winter sand: 12.5, salt brine prewet: 3.0')
 
 
 def test_advisory_pressed_on_the_page_keeps_the_relay_off_on_ice(cab):
