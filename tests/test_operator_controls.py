@@ -16,8 +16,8 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from std_srvs.srv import Trigger
 
-from applicator_control.qos import STATE_QOS
-from friction_msgs.msg import ApplicatorState, ControllerStatus
+from applicator_control.qos import COMMAND_QOS, STATE_QOS
+from friction_msgs.msg import ApplicationCommand, ApplicatorState, ControllerStatus
 from friction_msgs.srv import SetMode
 
 from node_processes import finish, interrupt, start
@@ -33,6 +33,7 @@ def probe():
         p.record('/applicator/state', ApplicatorState, STATE_QOS)
         p.record('/applicator/controller_status', ControllerStatus, STATE_QOS)
         p.record('/diagnostics', DiagnosticArray, 50)
+        p.record('/applicator/command', ApplicationCommand, COMMAND_QOS)
         yield p
 
 
@@ -50,6 +51,10 @@ def controller(state_file, *args: str):
     return start('applicator_control', 'controller_node', '--ros-args',
                  '-p', f'mode_state_file:={state_file}', '-p', f'manual_blast_s:={BLAST_S}',
                  *args)
+
+
+def seconds(stamp) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
 
 
 def set_mode_parameter(probe: TopicProbe, mode: str):
@@ -86,6 +91,7 @@ def test_modes_blast_and_restart_over_dds(probe, tmp_path):
             road.mu, road.low = 0.9, False
             assert probe.wait_for(lambda: not status(probe).would_apply, 3)
             assert blast.wait_for_service(timeout_sec=10)
+            before = len(probe.messages('/applicator/command'))
             future = blast.call_async(Trigger.Request())
             assert probe.wait_for(future.done, 10) and future.result().success
             assert probe.wait_for(lambda: relay_on(probe), 2), 'the blast spreads on dry road'
@@ -94,6 +100,13 @@ def test_modes_blast_and_restart_over_dds(probe, tmp_path):
                 'the blast ends by itself'
             assert probe.wait_for(lambda: status(probe).blast_remaining_s == 0.0
                                   and not status(probe).command_on, 1)
+            blast_ons = [c for c in probe.messages('/applicator/command')[before:] if c.apply]
+            assert len(blast_ons) >= BLAST_S / 0.2 - 1, 'the heartbeat renews the blast'
+            first_on = seconds(blast_ons[0].header.stamp)
+            for command in blast_ons:  # each lease: to the blast's end, 0.5 s at most
+                lease_end = seconds(command.valid_until)
+                assert lease_end <= first_on + BLAST_S + 0.01
+                assert 0.0 < lease_end - seconds(command.header.stamp) <= 0.5 + 0.01
 
         code, output = interrupt(control)
         assert code == 0, output
