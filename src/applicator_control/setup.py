@@ -8,7 +8,8 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test', 'bench']),
-    package_data={package_name: ['data/*.csv']},
+    package_data={package_name: ['data/*.csv'],
+                  f'{package_name}.cab_display': ['static/*']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
@@ -16,7 +17,8 @@ setup(
     ],
     # the nodes: scripts that catch SIGINT/SIGTERM first (a console_scripts wrapper
     # imports importlib.metadata before it), snowplow_runtime/stop_signals.py
-    scripts=['scripts/controller_node', 'scripts/relay_node', 'scripts/treatment_logger_node'],
+    scripts=['scripts/controller_node', 'scripts/relay_node', 'scripts/treatment_logger_node',
+             'scripts/cab_display_node'],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='Snowplow friction team',

@@ -18,10 +18,16 @@ set(msg_files
   "msg/SteeringWheelAngle.msg"
   "msg/TreatmentSegment.msg"
   "msg/MaterialTotals.msg"
+  "msg/ControllerStatus.msg"
+)
+
+set(srv_files
+  "srv/SetMode.srv"
 )
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   ${msg_files}
+  ${srv_files}
   DEPENDENCIES builtin_interfaces std_msgs
 )
 
