@@ -30,6 +30,8 @@ setup(
             'relay_node = applicator_control.relay_node:main',
             'treatment_logger_node = applicator_control.treatment_logger_node:main',
             'shift_report = applicator_control.treatment_record.shift_report:main',
+            'fleet_link_node = applicator_control.fleet_link_node:main',
+            'fleet_map_service = applicator_control.fleet.fleet_map_service:main',
         ],
     },
 )

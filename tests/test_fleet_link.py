@@ -1,0 +1,85 @@
+"""fleet_link_node against a district router started here: segments published while the
+router is stopped wait in the truck's outbox and arrive after it is back, every one
+exactly once and in order; a second run of the node resumes the sequence."""
+
+from __future__ import annotations
+
+import time
+
+from fleet_helpers import segment_message
+import pytest
+
+from applicator_control.fleet.district import District, free_tcp_endpoint
+from applicator_control.fleet.segment_store import SqliteStore
+from applicator_control.treatment_logger_node import SEGMENT_QOS
+from friction_msgs.msg import TreatmentSegment
+
+from node_processes import finish, interrupt, start, wait_until
+from topic_probe import TopicProbe
+
+
+@pytest.fixture
+def probe():
+    with TopicProbe('fleet_probe') as p:
+        yield p
+
+
+def link(endpoint: str, outbox, truck: str = 'plow-7'):
+    return start('applicator_control', 'fleet_link_node', '--ros-args',
+                 '-p', f'truck:={truck}', '-p', f'router:={endpoint}',
+                 '-p', f'outbox_file:={outbox}', '-p', 'ack_timeout_s:=1.0')
+
+
+def stored_seqs(store: SqliteStore) -> list[int]:
+    return [s.seq for s in store.segments()]
+
+
+def test_outage_backlog_arrives_once_in_order(tmp_path, probe):
+    endpoint = free_tcp_endpoint()
+    store = SqliteStore(tmp_path / 'district.sqlite')
+    district = District(store, 'district', [endpoint]).start()
+    proc = link(endpoint, tmp_path / 'outbox.sqlite')
+    pub = probe.publisher('/treatment/segment', TreatmentSegment, SEGMENT_QOS)
+    try:
+        assert probe.wait_for(lambda: pub.get_subscription_count() > 0, 30), finish(proc, 1)[1]
+        now = time.time()
+        for seq in range(1, 11):
+            pub.publish(segment_message(seq, now + seq))
+        assert wait_until(lambda: len(store.segments()) == 10, 20), stored_seqs(store)
+
+        district.stop()                       # the link is cut
+        for seq in range(11, 31):
+            pub.publish(segment_message(seq, now + seq))
+        time.sleep(1.0)                       # let the truck try, and fail, to send
+        assert len(store.segments()) == 10
+        district.start()                      # and restored
+        assert wait_until(lambda: len(store.segments()) == 30, 30), stored_seqs(store)
+        assert stored_seqs(store) == list(range(1, 31))
+        assert [s.segment_id for s in store.segments()] == list(range(1, 31))
+        assert district.service.refused == 0
+    finally:
+        code, log = interrupt(proc)
+        district.stop()
+    assert code == 0, log
+
+    # a restart of the node continues the sequence from its outbox
+    district.start()
+    proc = link(endpoint, tmp_path / 'outbox.sqlite')
+    pub = probe.publisher('/treatment/segment', TreatmentSegment, SEGMENT_QOS)
+    try:
+        assert probe.wait_for(lambda: pub.get_subscription_count() > 0, 30), finish(proc, 1)[1]
+        pub.publish(segment_message(31, time.time()))
+        assert wait_until(lambda: len(store.segments()) == 31, 20)
+        assert stored_seqs(store) == list(range(1, 32))
+    finally:
+        interrupt(proc)
+        district.stop()
+        store.close()
+
+
+def test_missing_truck_name_is_one_clear_error(tmp_path):
+    proc = start('applicator_control', 'fleet_link_node', '--ros-args',
+                 '-p', f'outbox_file:={tmp_path / "o.sqlite"}')
+    code, log = finish(proc, 20)
+    assert code == 1
+    assert "truck '' is not" in log
