@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from applicator_control.fleet_link_node import hint_message
 from applicator_control.fleet.segment_codec import FleetSegment
+from applicator_control.fleet_link_node import hint_message
 from applicator_control.treatment_record.simulated_drive import SimulatedRoute
 
 
