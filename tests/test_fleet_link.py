@@ -6,11 +6,13 @@ from __future__ import annotations
 
 import time
 
-from fleet_helpers import segment_message
+from fleet_helpers import fleet_segment, segment_message
 import pytest
+from sensor_msgs.msg import NavSatFix, NavSatStatus
 
 from applicator_control.fleet.district import District, free_tcp_endpoint
 from applicator_control.fleet.segment_store import SqliteStore
+from applicator_control.fleet_link_node import HINT_QOS
 from applicator_control.treatment_logger_node import SEGMENT_QOS
 from friction_msgs.msg import TreatmentSegment
 
@@ -83,3 +85,39 @@ def test_missing_truck_name_is_one_clear_error(tmp_path):
     code, log = finish(proc, 20)
     assert code == 1
     assert "truck '' is not" in log
+
+
+def test_hint_publishes_other_trucks_low_friction_near_the_fix(tmp_path, probe):
+    endpoint = free_tcp_endpoint()
+    store = SqliteStore(tmp_path / 'district.sqlite')
+    now = time.time()
+    for seq in range(1, 21):                  # plow-9 found ice on its first 100 m
+        store.add(fleet_segment('plow-9', seq, now - 60 + seq, 0.2 if seq <= 10 else 0.8))
+    store.add(fleet_segment('plow-9', 21, now - 7200, 0.1))           # too old
+    store.add(fleet_segment('plow-7', 1, now - 10, 0.1))              # our own report
+    probe.record('/fleet/low_friction_ahead', TreatmentSegment, HINT_QOS)
+    fix_pub = probe.publisher('/gnss/fix', NavSatFix, 10)
+    with District(store, 'district', [endpoint]):
+        proc = start('applicator_control', 'fleet_link_node', '--ros-args',
+                     '-p', 'truck:=plow-7', '-p', f'router:={endpoint}',
+                     '-p', f'outbox_file:={tmp_path / "outbox.sqlite"}',
+                     '-p', 'hint_enabled:=true', '-p', 'hint_period_s:=0.5',
+                     '-p', 'hint_radius_m:=300.0', '-p', 'hint_max_age_s:=600.0')
+        try:
+            first = fleet_segment('plow-9', 1, 0.0)
+            fix = NavSatFix(latitude=first.latitude[0], longitude=first.longitude[0])
+            fix.status.status = NavSatStatus.STATUS_FIX
+
+            def hinted() -> bool:
+                assert proc.poll() is None, finish(proc)[1]
+                fix_pub.publish(fix)
+                return len(probe.messages('/fleet/low_friction_ahead')) >= 10
+            assert probe.wait_for(hinted, 30)
+            time.sleep(1.5)                   # three more queries: nothing hinted twice
+        finally:
+            code, log = interrupt(proc)
+    assert code == 0, log
+    hints = probe.messages('/fleet/low_friction_ahead')
+    assert sorted(h.segment_id for h in hints) == list(range(1, 11)), log
+    assert all(h.shift == 'plow-9/shift_2026-12-21' and h.mu_mean < 0.6 for h in hints)
+    store.close()
