@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import time
 
-from fleet_helpers import fleet_segment, segment_message
 import pytest
 from sensor_msgs.msg import NavSatFix, NavSatStatus
 
@@ -16,6 +15,7 @@ from applicator_control.fleet_link_node import HINT_QOS
 from applicator_control.treatment_logger_node import SEGMENT_QOS
 from friction_msgs.msg import TreatmentSegment
 
+from fleet_helpers import fleet_segment, segment_message
 from node_processes import finish, interrupt, start, wait_until
 from topic_probe import TopicProbe
 

@@ -8,8 +8,6 @@ import json
 import math
 import time
 
-from fleet_helpers import fleet_segment
-from postgres_server import PostgresServer
 import pytest
 import zenoh
 
@@ -21,7 +19,9 @@ from applicator_control.fleet.segment_store import PostgisStore, SqliteStore, St
 from applicator_control.fleet.uplink import deliver
 from applicator_control.fleet.zenoh_config import client_config, zenoh_config
 
+from fleet_helpers import fleet_segment
 from node_processes import wait_until
+from postgres_server import PostgresServer
 
 
 @pytest.fixture(scope='module')

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import time
 
-from fleet_helpers import fleet_segment
 import psutil
 import pytest
 import zenoh
@@ -18,6 +17,7 @@ from applicator_control.fleet.segment_store import SqliteStore
 from applicator_control.fleet.uplink import deliver
 from applicator_control.fleet.zenoh_config import client_config, zenoh_config
 
+from fleet_helpers import fleet_segment
 from node_processes import wait_until
 
 

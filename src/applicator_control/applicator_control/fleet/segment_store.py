@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 import sqlite3
 import threading
+import time
 from typing import Protocol
 
 from applicator_control.fleet.segment_codec import FleetSegment, decode, encode
@@ -51,6 +52,7 @@ CREATE TABLE IF NOT EXISTS fleet_segment (
     end_time REAL NOT NULL,
     lat_min REAL, lat_max REAL, lon_min REAL, lon_max REAL,
     mu_mean REAL,
+    received REAL NOT NULL,
     record BLOB NOT NULL,
     UNIQUE (agency, truck, shift, seq)
 );
@@ -60,7 +62,8 @@ CREATE INDEX IF NOT EXISTS fleet_segment_lat ON fleet_segment (lat_min, lat_max)
 
 
 class SqliteStore:
-    """Segments in one SQLite file (WAL, one durable transaction per segment)."""
+    """Segments in one SQLite file (WAL, one durable transaction per segment); `received`
+    is the time each was stored."""
 
     def __init__(self, path: Path | str) -> None:
         self._lock = threading.Lock()
@@ -75,10 +78,11 @@ class SqliteStore:
             try:
                 cur = self._db.execute(
                     'INSERT OR IGNORE INTO fleet_segment (agency, truck, shift, seq, end_time,'
-                    ' lat_min, lat_max, lon_min, lon_max, mu_mean, record)'
-                    ' VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)',
+                    ' lat_min, lat_max, lon_min, lon_max, mu_mean, received, record)'
+                    ' VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)',
                     (segment.agency, segment.truck, segment.shift, segment.seq,
-                     segment.end_time, *box, _sql_float(segment.mu_mean), encode(segment)))
+                     segment.end_time, *box, _sql_float(segment.mu_mean), time.time(),
+                     encode(segment)))
             except sqlite3.Error as error:
                 raise StoreError(f'SQLite: {error}') from None
         return cur.rowcount == 1
@@ -125,6 +129,7 @@ CREATE TABLE IF NOT EXISTS fleet_segment (
     agency TEXT NOT NULL, truck TEXT NOT NULL, shift TEXT NOT NULL, seq BIGINT NOT NULL,
     end_time DOUBLE PRECISION NOT NULL,
     mu_mean DOUBLE PRECISION,
+    received DOUBLE PRECISION NOT NULL,
     geom geometry(LineString, 4326),
     record JSONB NOT NULL,
     UNIQUE (agency, truck, shift, seq)
@@ -175,11 +180,12 @@ class PostgisStore:
                 f'{lon!r} {lat!r}' for lat, lon in zip(segment.latitude, segment.longitude,
                                                        strict=True)) + ')'
         params = (segment.agency, segment.truck, segment.shift, segment.seq, segment.end_time,
-                  _sql_float(segment.mu_mean), wkt, encode(segment).decode())
+                  _sql_float(segment.mu_mean), time.time(), wkt, encode(segment).decode())
         with self._lock:
             cur = self._run(lambda c: c.execute(
-                'INSERT INTO fleet_segment (agency, truck, shift, seq, end_time, mu_mean, geom,'
-                ' record) VALUES (%s, %s, %s, %s, %s, %s, %s::geometry, %s::jsonb)'
+                'INSERT INTO fleet_segment (agency, truck, shift, seq, end_time, mu_mean,'
+                ' received, geom, record) VALUES (%s, %s, %s, %s, %s, %s, %s, %s::geometry,'
+                ' %s::jsonb)'
                 ' ON CONFLICT DO NOTHING', params))
         return cur.rowcount == 1
 
