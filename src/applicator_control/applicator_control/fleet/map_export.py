@@ -60,6 +60,7 @@ def write_png(path: Path, cells: Sequence[MapCell], title: str) -> None:
         ax.set_aspect(1.0 / math.cos(math.radians(sum(c.lat for c in cells) / len(cells))))
     else:
         ax.text(0.5, 0.5, 'no segments', ha='center', transform=ax.transAxes)
+    ax.ticklabel_format(useOffset=False)
     ax.set_xlabel('longitude (deg)')
     ax.set_ylabel('latitude (deg)')
     ax.set_title(title)
