@@ -79,12 +79,12 @@ def test_outage_backlog_arrives_once_in_order(tmp_path, probe):
         store.close()
 
 
-def test_missing_truck_name_is_one_clear_error(tmp_path):
+def test_bad_truck_name_is_one_clear_error(tmp_path):
     proc = start('applicator_control', 'fleet_link_node', '--ros-args',
-                 '-p', f'outbox_file:={tmp_path / "o.sqlite"}')
+                 '-p', 'truck:=plow/7', '-p', f'outbox_file:={tmp_path / "o.sqlite"}')
     code, log = finish(proc, 20)
     assert code == 1
-    assert "truck '' is not" in log
+    assert "truck 'plow/7' is not" in log
 
 
 def test_hint_publishes_other_trucks_low_friction_near_the_fix(tmp_path, probe):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+import socket
 import threading
 import time
 
@@ -93,7 +94,8 @@ class FleetLinkNode(Node):
                 description=description, read_only=True))
             return self.get_parameter(name).value
         agency = text('agency', 'district', 'agency name, a key chunk of fleet/<agency>/...')
-        truck = text('truck', '', 'this truck\'s name (its Zenoh user); required')
+        truck = text('truck', '', 'this truck\'s name (its Zenoh user); empty: the host name') \
+            or socket.gethostname().split('.')[0]
         router = text('router', 'tcp/127.0.0.1:7447', 'Zenoh endpoint of the district router')
         outbox = text('outbox_file', '', 'SQLite queue of unsent segments; empty: '
                       '~/.ros/fleet_outbox.sqlite')

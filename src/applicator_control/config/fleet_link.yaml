@@ -2,7 +2,7 @@
 fleet_link_node:
   ros__parameters:
     agency: district
-    truck: ""                      # required: this truck's name, its Zenoh user
+    truck: ""                      # this truck's name, its Zenoh user; "": the host name
     router: tcp/127.0.0.1:7447     # the district router's endpoint
     outbox_file: ""                # empty: ~/.ros/fleet_outbox.sqlite
     credentials_file: ""           # user:password file with this truck's line; empty: none
