@@ -10,6 +10,16 @@ import time
 
 from applicator_control.fleet.segment_codec import FleetSegment, decode, encode, with_seq
 
+
+def durable_sqlite(path: Path | str, schema: str) -> sqlite3.Connection:
+    """A connection in autocommit mode, WAL, a sync per commit; `schema` applied."""
+    db = sqlite3.connect(str(path), check_same_thread=False, isolation_level=None)
+    db.execute('PRAGMA journal_mode=WAL')
+    db.execute('PRAGMA synchronous=FULL')
+    db.executescript(schema)
+    return db
+
+
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS outbox (
     seq INTEGER PRIMARY KEY AUTOINCREMENT,
@@ -23,10 +33,7 @@ class Outbox:
 
     def __init__(self, path: Path | str) -> None:
         self._lock = threading.Lock()
-        self._db = sqlite3.connect(str(path), check_same_thread=False, isolation_level=None)
-        self._db.execute('PRAGMA journal_mode=WAL')
-        self._db.execute('PRAGMA synchronous=FULL')
-        self._db.execute(_SCHEMA)
+        self._db = durable_sqlite(path, _SCHEMA)
 
     def put(self, segment: FleetSegment) -> FleetSegment:
         """Queue `segment` under the next sequence number and return it with that number."""

@@ -10,6 +10,7 @@ import threading
 import time
 from typing import Protocol
 
+from applicator_control.fleet.outbox import durable_sqlite
 from applicator_control.fleet.segment_codec import FleetSegment, decode, encode
 from applicator_control.treatment_record.fix_track import EARTH_RADIUS_M, haversine_m
 
@@ -67,10 +68,7 @@ class SqliteStore:
 
     def __init__(self, path: Path | str) -> None:
         self._lock = threading.Lock()
-        self._db = sqlite3.connect(str(path), check_same_thread=False, isolation_level=None)
-        self._db.execute('PRAGMA journal_mode=WAL')
-        self._db.execute('PRAGMA synchronous=FULL')
-        self._db.executescript(_SQLITE_SCHEMA)
+        self._db = durable_sqlite(path, _SQLITE_SCHEMA)
 
     def add(self, segment: FleetSegment) -> bool:
         box = _extent(segment)
