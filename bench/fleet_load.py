@@ -241,7 +241,9 @@ def main() -> int:
     for truck, seq, *_ in rows:
         by_truck.setdefault(truck, []).append(seq)
     complete = all(by_truck.get(n) == list(range(1, stats[n]['sent'] + 1)) for n in names)
-    latency = [received - end for _, _, end, received, _ in rows]
+    # the offline truck's backlog waits by design: its latency is the backlog's own figure
+    latency = [received - end for truck, _, end, received, _ in rows
+               if not (args.outage_s > 0 and truck == 'truck-0')]
     outage = stats['truck-0']
     backlog_ok, backlog_s = True, math.nan
     if args.outage_s > 0:
@@ -254,7 +256,8 @@ def main() -> int:
           f'{"PostgreSQL+PostGIS" if pg else "SQLite"}, events {events}')
     print(f'segments sent {sent}, stored {len(rows)}, every truck complete, once, in order: '
           f'{complete}')
-    print(f'latency create -> stored (queryable): p50 {sorted(latency)[len(latency) // 2]:.3f} s'
+    print('latency create -> stored (queryable), the offline truck aside: p50 '
+          f'{sorted(latency)[len(latency) // 2]:.3f} s'
           f', p95 {p95(latency):.3f} s, max {max(latency):.3f} s')
     print(f'probe create -> map/near answer: n {len(probe_latency)}, '
           f'p95 {p95(probe_latency):.3f} s, max {max(probe_latency, default=math.nan):.3f} s')
