@@ -16,7 +16,7 @@ from applicator_control.treatment_logger_node import SEGMENT_QOS
 from friction_msgs.msg import TreatmentSegment
 
 from fleet_helpers import fleet_segment, segment_message
-from node_processes import finish, interrupt, start, wait_until
+from node_processes import WORKSPACE, finish, interrupt, start, wait_until
 from topic_probe import TopicProbe
 
 
@@ -26,8 +26,13 @@ def probe():
         yield p
 
 
+CONFIG = WORKSPACE / 'src' / 'applicator_control' / 'config' / 'fleet_link.yaml'
+
+
 def link(endpoint: str, outbox, truck: str = 'plow-7'):
+    """fleet_link_node with the package's defaults file and this test's endpoints."""
     return start('applicator_control', 'fleet_link_node', '--ros-args',
+                 '--params-file', str(CONFIG),
                  '-p', f'truck:={truck}', '-p', f'router:={endpoint}',
                  '-p', f'outbox_file:={outbox}', '-p', 'ack_timeout_s:=1.0')
 

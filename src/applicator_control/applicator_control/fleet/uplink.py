@@ -10,6 +10,8 @@ from collections.abc import Callable
 import json
 import threading
 
+import zenoh
+
 from applicator_control.fleet.outbox import Outbox
 from applicator_control.fleet.segment_codec import FleetSegment, encode
 
@@ -18,8 +20,13 @@ DUPLICATE = 'duplicate'
 
 
 def deliver(session, segment: FleetSegment, timeout_s: float) -> bool:
-    """Send one segment; True once the district replied that it holds it."""
-    for reply in session.get(segment.key, payload=encode(segment), timeout=timeout_s):
+    """Send one segment; True once the district replied that it holds it (False also when
+    the session refuses the query, e.g. while it is being closed)."""
+    try:
+        replies = list(session.get(segment.key, payload=encode(segment), timeout=timeout_s))
+    except zenoh.ZError:
+        return False
+    for reply in replies:
         if reply.ok is not None:
             try:
                 status = json.loads(reply.ok.payload.to_bytes()).get('status')
