@@ -18,7 +18,7 @@ setup(
     # the nodes: scripts that catch SIGINT/SIGTERM first (a console_scripts wrapper
     # imports importlib.metadata before it), snowplow_runtime/stop_signals.py
     scripts=['scripts/controller_node', 'scripts/relay_node', 'scripts/treatment_logger_node',
-             'scripts/cab_display_node'],
+             'scripts/cab_display_node', 'scripts/fleet_link_node'],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='Snowplow friction team',
@@ -32,6 +32,7 @@ setup(
     entry_points={
         'console_scripts': [
             'shift_report = applicator_control.treatment_record.shift_report:main',
+            'fleet_map_service = applicator_control.fleet.fleet_map_service:main',
         ],
     },
 )
