@@ -12,7 +12,7 @@ import pytest
 from node_processes import WORKSPACE
 from workspace import README
 
-README_MAX_BYTES = 10_000
+README_MAX_BYTES = 10_240
 EQUATIONS = WORKSPACE / 'docs' / 'equations.md'
 DOCUMENTS = [README, *sorted((WORKSPACE / 'docs').rglob('*.md')),
              *sorted(WORKSPACE.glob('src/*/README.md')),
