@@ -10,9 +10,8 @@ from __future__ import annotations
 from pathlib import Path
 import runpy
 import sys
-import types
-
 import tempfile
+import types
 
 import pytest
 from rcl_interfaces.srv import GetParameters

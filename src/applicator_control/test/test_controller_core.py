@@ -15,9 +15,9 @@ import pytest
 from applicator_control.application_timing import TimingConfig
 from applicator_control.control_law import ControlLawConfig, SpotTreatmentControlLaw
 from applicator_control.controller_core import Command, ControllerCore, Freshness
-from snowplow_runtime.friction_decision import FrictionDecision
 from applicator_control.errors import ConfigurationError, UnknownNameError
 from applicator_control.operator_modes import BlastConfig, Mode, parse_mode
+from snowplow_runtime.friction_decision import FrictionDecision
 from snowplow_runtime.units import fahrenheit_to_celsius
 
 COLD_C = fahrenheit_to_celsius(10.0)
