@@ -385,7 +385,7 @@ def test_relay_reports_an_absent_backend_clearly(backend, expected):
 
 
 @pytest.mark.parametrize(('param', 'expected'), [
-    ('watchdog_s:=5.0', 'watchdog_s out of range'),
+    ('watchdog_s:=5.0', 'watchdog_s must be in (0, 2.0] s on a real clock'),
     ('state_period_s:=0.3', 'state_period_s must be in [0.01, 0.125] s'),
     ('hardware_timeout_s:=0.1', 'state_period_s must be in [0.01, 0.05] s'),
 ])
