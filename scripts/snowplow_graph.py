@@ -30,3 +30,11 @@ TRUCK_GRAPH: tuple[tuple[str, str], ...] = VEHICLE_INPUTS + RECORD + GRAPH
 """What the truck runs (the launch file and config/truck.yaml): the vehicle inputs first,
 so that daq_node finds its speed source, and the record before the data flows. The demo
 and the graph tests run GRAPH, with daq_node's simulated analog speed."""
+
+OPTIONAL: tuple[tuple[str, str], ...] = (
+    ('applicator_control', 'cab_display_node'),
+    ('applicator_control', 'fleet_link_node'),
+)
+"""Nodes a truck runs when it has the part they serve (a cab tablet on its network, a
+district map service to report to), each started with `ros2 run` and its own parameter
+file (config/cab_display.yaml, config/fleet_link.yaml): not in the launch file."""

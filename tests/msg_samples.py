@@ -16,8 +16,7 @@ from typing import Any
 MESSAGE_TYPES = (
     'WheelSamples', 'FrictionEstimate', 'FrictionDecision', 'SurfaceChangeEvent',
     'ApplicationCommand', 'ApplicatorState', 'PiezoVoltage', 'SlipAngleEstimate',
-    'SteeringWheelAngle',
-    'TreatmentSegment', 'MaterialTotals',
+    'SteeringWheelAngle', 'TreatmentSegment', 'MaterialTotals', 'ControllerStatus',
 )
 
 _INT_MAX = {'uint8': 2**8 - 1, 'uint16': 2**16 - 1, 'uint32': 2**32 - 1, 'uint64': 2**64 - 1,

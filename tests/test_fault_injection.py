@@ -643,7 +643,7 @@ def test_a_detector_parameter_change_during_a_spot_stops_until_it_has_decided_ag
     assert wait_until(restarted, 5), 'the decision did not restart'
     record_row(graph, 'change_detector_node parameter change (from its unknown decision)',
                restarted()[0], 0.0)
-    assert_recovered(graph, len(graph.messages(DIAGNOSTICS)), time.time())
+    assert_recovered(graph, len(graph.messages(DIAGNOSTICS)), time.monotonic())
 
 
 def test_a_vanished_roadwatch_port_is_reported_and_the_driver_reconnects(graph):

@@ -15,6 +15,8 @@ import signal
 import threading
 import time
 
+from rclpy.duration import Duration
+
 from applicator_control.qos import COMMAND_QOS, STATE_QOS
 from friction_msgs.msg import ApplicationCommand, ApplicatorState
 
@@ -77,7 +79,11 @@ def test_every_node_stops_cleanly_on_two_signals_at_any_time():
 
         def relay_on(run: Run) -> bool:
             commands, topic = relays[run.namespace]
-            commands.publish(ApplicationCommand(apply=True))  # like the heartbeat
+            command = ApplicationCommand(apply=True)  # like the heartbeat: leased
+            now = probe.node.get_clock().now()
+            command.header.stamp = now.to_msg()
+            command.valid_until = (now + Duration(seconds=0.5)).to_msg()
+            commands.publish(command)
             states = probe.messages(topic)
             return bool(states) and states[-1].applicator_on
 

@@ -22,7 +22,7 @@ from snowplow_runtime.node_main import CONFIG_EXIT_CODE
 from snowplow_runtime.respawn import respawn_delay_s
 
 from node_processes import WORKSPACE, interrupt, start
-from snowplow_graph import TRUCK_GRAPH
+from snowplow_graph import OPTIONAL, TRUCK_GRAPH
 from topic_probe import TopicProbe
 from workspace import readme_executables
 
@@ -55,7 +55,8 @@ def truck_sections() -> dict[str, dict]:
 
 def test_the_graph_is_the_readme_node_table_and_the_truck_file():
     documented = readme_executables('Nodes')
-    assert set(TRUCK_GRAPH) == set(documented) - {('piezo_analysis', 'slip_angle_node')}
+    assert set(TRUCK_GRAPH) == set(documented) - {('piezo_analysis', 'slip_angle_node'),
+                                                  *OPTIONAL}
     assert set(truck_sections()) == {name for _, name in TRUCK_GRAPH}
 
 

@@ -151,6 +151,11 @@ stream, so it only absorbs the rounding."""
 EDGE_TOLERANCE_S = 0.3
 """Data s an applicator or relay edge may move: a late edge takes effect when the
 controller sees the decision, which the clock's lead over the estimates (MAX_LAG_S) moves."""
+LATE_TOLERANCE_M = 2.0
+"""m an edge may miss and still count as on time: the controller places it from when it
+sees the decision, which the clock's lead over the estimates moves by up to EDGE_TOLERANCE_S
+(2.7 m at the slowest bag's 20 mph), so a replay's edge that misses less flips between late
+and on time from one run to the next."""
 ALERT_TOLERANCE_S = 1.1
 """Alert episodes come from the controller's 1 Hz report: start and end within a period."""
 TIMER_COUNT_RATIO = 2.0
@@ -479,13 +484,15 @@ def _command_reason(reason: str) -> str:
 
 
 def applicator_edges(commands: Sequence[ApplicationCommand]) -> list[dict]:
-    """Each change of the commanded applicator state, at its effective (data) time."""
+    """Each change of the commanded applicator state, at its effective (data) time; late
+    when it missed more than LATE_TOLERANCE_M."""
     edges, apply = [], False
     for command in commands:
         if command.apply != apply:
             apply = command.apply
+            late = command.late and command.lost_length > LATE_TOLERANCE_M
             edges.append({'apply': apply, 'time_s': _t(_seconds(command.effective_time)),
-                          'reason': _command_reason(command.reason), 'late': command.late})
+                          'reason': _command_reason(command.reason), 'late': late})
     return edges
 
 

@@ -261,7 +261,7 @@ def test_not_started(clock):
 
 
 @pytest.mark.parametrize(('limits', 'message'), [
-    ({'watchdog_s': 0.0}, r'watchdog_s must be in \(0, 2.0\] s, not 0.0'),
+    ({'watchdog_s': 0.0}, r'watchdog_s must be in \(0, 2.0\] s on a real clock, not 0.0'),
     ({'watchdog_s': 2.5}, 'watchdog_s must be in'),
     ({'watchdog_s': 0.2}, r'state_period_s must be in \[0.01, 0.05\] s'),
     ({'state_period_s': 0.005}, 'state_period_s must be in'),
