@@ -6,7 +6,7 @@ counts:
   /friction/estimate: 3000
   /friction/surface_event: 0
   /applicator/command: 389
-  /applicator/state: 780
+  /applicator/state: 781
   /diagnostics (controller_node): 77
 decisions: []
 mu_segments:

@@ -6,7 +6,7 @@ counts:
   /friction/estimate: 1504
   /friction/surface_event: 1
   /applicator/command: 204
-  /applicator/state: 408
+  /applicator/state: 409
   /diagnostics (controller_node): 40
 decisions:
 - sequence: 4381
@@ -35,7 +35,7 @@ applicator_edges:
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 14.2
+  time_s: 14.0
 - applicator_on: false
   time_s: 38.6
 relay_ended_off: true
@@ -45,9 +45,9 @@ alerts:
   to_s: 1.0
   reports: 1
 - reason: temperature_stale
-  from_s: 9.0
+  from_s: 10.0
   to_s: 13.0
-  reports: 5
+  reports: 4
 - reason: friction_invalid
   from_s: 39.0
   to_s: 40.0

@@ -30,16 +30,16 @@ mu_segments:
   mu_mean: 0.15
 applicator_edges:
 - apply: true
-  time_s: 38.6
+  time_s: 38.5
   reason: apply
-  late: true
+  late: false
 - apply: false
   time_s: 56.9
   reason: friction_invalid
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 38.65
+  time_s: 38.4
 - applicator_on: false
   time_s: 56.9
 relay_ended_off: true

@@ -6,7 +6,7 @@ counts:
   /friction/estimate: 895
   /friction/surface_event: 1
   /applicator/command: 128
-  /applicator/state: 225
+  /applicator/state: 257
   /diagnostics (controller_node): 25
 decisions:
 - sequence: 6022
@@ -30,7 +30,7 @@ mu_segments:
   mu_mean: 0.172
 applicator_edges:
 - apply: true
-  time_s: 15.55
+  time_s: 15.5
   reason: apply
   late: true
 - apply: false
@@ -39,7 +39,7 @@ applicator_edges:
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 15.6
+  time_s: 15.4
 - applicator_on: false
   time_s: 23.4
 relay_ended_off: true
