@@ -177,9 +177,13 @@ class TreatmentLogger:
         return self
 
     def joined(self) -> bool:
-        """Whether the logger is up (or has already exited)."""
-        return self._proc.poll() is not None or \
-            'treatment_logger_node' in self._probe.node.get_node_names()
+        """Whether the logger is up, subscribed to every input (its node joins the graph
+        before it has opened the record and subscribed), or has already exited."""
+        graph = self._probe.node
+        return self._proc.poll() is not None or all(
+            any(info.node_name == 'treatment_logger_node'
+                for info in graph.get_subscriptions_info_by_topic(topic))
+            for topic, _, _ in TOPICS.values())
 
     def __exit__(self, *exc: object) -> None:
         try:

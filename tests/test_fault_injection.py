@@ -245,6 +245,11 @@ class SimTime:
             self._pub.publish(Clock(clock=stamp(now)))
             time.sleep(self.PERIOD_S)
 
+    @property
+    def rate(self) -> float:
+        """s of ROS time per s of real time."""
+        return self._rate
+
     def now(self) -> float:
         with self._lock:
             return self._now
@@ -264,8 +269,12 @@ def stamp(seconds: float) -> Any:
 
 
 class ColdIcyRoad:
-    """What the sensors say on ice at 10 °F and 30 mph, stamped on the test's /clock, at
-    20 Hz on a thread until `stop`."""
+    """What the sensors say on ice at 10 °F and 30 mph, stamped on the test's /clock, on a
+    thread until `stop`: every `PERIOD_S` of ROS time (a fast clock's, within the
+    controller's 0.5 s freshness), at most every `MIN_SLEEP_S` of real time."""
+
+    PERIOD_S = 0.05
+    MIN_SLEEP_S = 0.005
 
     def __init__(self, probe: TopicProbe, clock: SimTime) -> None:
         self._clock = clock
@@ -296,7 +305,7 @@ class ColdIcyRoad:
                               ('samples', samples)):
                 msg.header.stamp = now
                 self._pubs[name].publish(msg)
-            time.sleep(0.05)
+            time.sleep(max(self.PERIOD_S / self._clock.rate, self.MIN_SLEEP_S))
 
     def stop(self) -> None:
         self._running = False

@@ -1,4 +1,4 @@
-"""Every node stops cleanly on two stop signals 0.05-0.5 s apart, whenever they come.
+"""Every node stops cleanly on two stop signals 0.02-0.5 s apart, whenever they come.
 
 What a terminal Ctrl-C under `ros2 launch` delivers: the terminal's SIGINT and launch's
 own, close together. Each installed executable is started in a namespace of its own and
@@ -42,7 +42,7 @@ class Case:
 CASES = [
     Case('importing', SIGINT, SIGINT, 0.05),
     Case('importing', SIGINT, SIGTERM, 0.3, delay_s=0.25),
-    Case('running', SIGINT, SIGINT, 0.3),
+    Case('running', SIGINT, SIGINT, 0.02),
     Case('running', SIGTERM, SIGINT, 0.5),
 ]
 
@@ -117,5 +117,7 @@ def test_every_node_stops_cleanly_on_two_signals_at_any_time():
     failed = [f'{r.name} {r.case}: exit {r.code} {r.problem}\n{r.output[-2000:]}'
               for r in runs if r.code != 0 or 'Traceback' in r.output or r.problem]
     assert not failed, '\n'.join(failed)
-    # a node that was quick to stop may have exited before the second signal
-    assert all(any(r.second_sent for r in runs if r.case == case) for case in CASES)
+    # a node quick to stop may exit before a second signal 0.3 s or more later; the short
+    # gaps reach nodes still stopping, while importing and while running
+    assert all(any(r.second_sent for r in runs if r.case.at == at)
+               for at in ('importing', 'running'))
