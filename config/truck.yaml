@@ -68,7 +68,8 @@ filter_node:
 
 change_detector_node:
   ros__parameters:
-    mu_threshold: 0.6             # report §3.2
+    mu_on_below: 0.6              # report §3.2; = controller_node's (it warns otherwise)
+    mu_off_at: 0.65
 
 roadwatch_node:
   ros__parameters:
@@ -81,6 +82,7 @@ controller_node:
   ros__parameters:
     pavement_on_below_f: 15.0     # report §3.2
     mu_on_below: 0.6
+    mu_off_at: 0.65
     material: winter_sand
     condition: snow
     wheel_to_spreader_m: 6.0      # measure on the truck: friction wheel to spinner

@@ -15,6 +15,7 @@ from std_msgs.msg import Header
 
 from applicator_control.qos import DECISION_QOS, ESTIMATE_QOS
 from friction_msgs.msg import FrictionDecision, FrictionEstimate, WheelSamples
+from snowplow_runtime.friction_decision import MU_OFF_AT, MU_ON_BELOW
 
 from topic_probe import TopicProbe
 
@@ -29,6 +30,8 @@ class RoadFeed:
     def __init__(self, probe: TopicProbe, period_s: float = 0.05) -> None:
         self.mu, self.low, self.pavement_c, self.air_c = ICE_MU, True, COLD_C, -8.0
         self.speed_mps = SPEED_MPS
+        self.rule = (MU_ON_BELOW, MU_OFF_AT)
+        """The (mu_on_below, mu_off_at) the decisions say they were taken by."""
         self.silent: set[str] = set()
         """Inputs not published: 'estimate', 'decision', 'temperature'."""
         self._probe, self._period = probe, period_s
@@ -64,6 +67,7 @@ class RoadFeed:
             if 'decision' not in self.silent:
                 self._pubs['decision'].publish(FrictionDecision(
                     header=Header(stamp=stamp), change_stamp=crossed, mu_level=self.mu,
+                    mu_on_below=self.rule[0], mu_off_at=self.rule[1],
                     decision=FrictionDecision.DECISION_LOW if self.low
                     else FrictionDecision.DECISION_HIGH))
             if 'estimate' not in self.silent:

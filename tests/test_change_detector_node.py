@@ -128,7 +128,7 @@ def test_the_decision_is_live_state_that_a_restart_or_a_parameter_change_resets(
             value = Parameter('x', value=0.55).to_parameter_msg().value
             result = probe.call(SetParameters, '/change_detector_node/set_parameters',
                                 SetParameters.Request(parameters=[
-                                    ParameterMsg(name='mu_threshold', value=value)])).results[0]
+                                    ParameterMsg(name='mu_on_below', value=value)])).results[0]
             assert result.successful, result.reason
             assert probe.wait_for(lambda: probe.messages(topic)[-1].decision
                                   == FrictionDecision.DECISION_UNKNOWN, 5)

@@ -641,7 +641,7 @@ def test_a_detector_parameter_change_during_a_spot_stops_until_it_has_decided_ag
     until it has settled on the stream again, so the spreader goes OFF at once."""
     wait_until_spreading(graph)
     fault_s = time.time()
-    value = Parameter('mu_threshold', value=0.58).to_parameter_msg()
+    value = Parameter('mu_on_below', value=0.58).to_parameter_msg()
     result = graph.call(SetParameters, '/change_detector_node/set_parameters',
                         SetParameters.Request(parameters=[value])).results[0]
     assert result.successful, result.reason

@@ -16,7 +16,7 @@ from topic_probe import TopicProbe
 START_UP_CASES = [
     ('friction_sensing', 'filter_node', 'biased_qmf.window_s:=-0.25', 'window_s'),
     ('friction_sensing', 'filter_node', 'filter_type:=kalman', 'filter_type'),
-    ('friction_sensing', 'change_detector_node', 'mu_threshold:=1.5', 'mu_threshold'),
+    ('friction_sensing', 'change_detector_node', 'mu_on_below:=1.5', 'mu_on_below'),
     ('friction_sensing', 'steering_compensation_node', 'lag_max_s:=-1.0', 'lag'),
     ('daq_driver', 'daq_node', 'source:=floppy', "unknown source 'floppy'"),
     ('applicator_control', 'relay_node', 'backend:=solenoid', "unknown relay backend"),
@@ -45,7 +45,7 @@ def test_a_bad_parameter_stops_the_node_with_a_clear_message(package, node, para
 
 RUNTIME_CASES = [
     ('friction_sensing', 'filter_node', Parameter('biased_qmf.window_s', value=-1.0)),
-    ('friction_sensing', 'change_detector_node', Parameter('mu_threshold', value=1.2)),
+    ('friction_sensing', 'change_detector_node', Parameter('mu_on_below', value=1.2)),
     ('applicator_control', 'controller_node', Parameter('mu_on_below', value=0.9)),
     ('applicator_control', 'controller_node', Parameter('max_temperature_age_s', value=600.0)),
     ('applicator_control', 'controller_node', Parameter('stall_s', value=1.0)),
@@ -77,7 +77,7 @@ def test_a_good_runtime_change_is_accepted():
     proc = start('friction_sensing', 'change_detector_node')
     try:
         with TopicProbe('parameter_probe') as probe:
-            value = ParameterMsg(name='mu_threshold',
+            value = ParameterMsg(name='mu_on_below',
                                  value=Parameter('x', value=0.55).to_parameter_msg().value)
             result = probe.call(SetParameters, '/change_detector_node/set_parameters',
                                 SetParameters.Request(parameters=[value])).results[0]

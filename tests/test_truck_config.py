@@ -73,6 +73,27 @@ def test_the_driver_confirms_crossings_of_the_controllers_line():
             == default('applicator_control', 'controller.yaml', 'controller_node'))
 
 
+def test_the_detector_and_the_controller_share_one_low_friction_rule():
+    """Report §3.2 once: the change detector's mu_on_below and mu_off_at are
+    controller_node's, in the truck file and in the packages' defaults, and those defaults
+    are snowplow_runtime's."""
+    from snowplow_runtime.friction_decision import MU_OFF_AT, MU_ON_BELOW
+
+    truck = truck_sections()
+    rule = ('mu_on_below', 'mu_off_at')
+    assert [truck['change_detector_node'][k] for k in rule] \
+        == [truck['controller_node'][k] for k in rule]
+
+    def defaults(package: str, file: str, node: str) -> list[float]:
+        path = WORKSPACE / 'src' / package / 'config' / file
+        parameters = yaml.safe_load(path.read_text())[node]['ros__parameters']
+        return [flatten(parameters)[k] for k in rule]
+
+    assert defaults('friction_sensing', 'friction.yaml', 'change_detector_node') \
+        == defaults('applicator_control', 'controller.yaml', 'controller_node') \
+        == [MU_ON_BELOW, MU_OFF_AT]
+
+
 def test_the_launch_file_starts_the_graph_with_the_truck_file():
     pytest.importorskip('launch_ros', reason='launch is part of a full Jazzy install')
     from launch_ros.actions import Node
@@ -185,5 +206,5 @@ def test_truck_file_is_a_valid_offline_parameter_file(tmp_path: Path):
     from friction_sensing.config_loader import load_pipeline_config
 
     config = load_pipeline_config(TRUCK)
-    assert config.detector.mu_threshold == truck_sections()['change_detector_node'][
-        'mu_threshold']
+    assert config.detector.mu_on_below == truck_sections()['change_detector_node'][
+        'mu_on_below']

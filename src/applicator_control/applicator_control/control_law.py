@@ -33,6 +33,7 @@ from applicator_control.rate_table import (
     coerce_name,
     default_table,
 )
+from snowplow_runtime.friction_decision import MU_OFF_AT, MU_ON_BELOW
 from snowplow_runtime.units import fahrenheit_to_celsius
 
 
@@ -60,8 +61,8 @@ class ControlLawConfig:
 
     temp_on_c: float = fahrenheit_to_celsius(15.0)
     temp_off_c: float = fahrenheit_to_celsius(16.0)
-    mu_on: float = 0.6
-    mu_off: float = 0.65
+    mu_on: float = MU_ON_BELOW
+    mu_off: float = MU_OFF_AT
     min_on_s: float = 1.0
     max_temp_age_s: float = 5.0
     material: Material = Material.WINTER_SAND

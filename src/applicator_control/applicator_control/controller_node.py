@@ -68,7 +68,12 @@ from friction_msgs.msg import (
 from friction_msgs.msg import FrictionDecision as FrictionDecisionMsg
 from friction_msgs.srv import SetMode
 from snowplow_runtime.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
-from snowplow_runtime.friction_decision import FrictionDecision
+from snowplow_runtime.friction_decision import (
+    MU_OFF_AT,
+    MU_ON_BELOW,
+    FrictionDecision,
+    rule_mismatch,
+)
 from snowplow_runtime.node_main import run_node
 from snowplow_runtime.units import fahrenheit_to_celsius
 
@@ -78,8 +83,8 @@ LAW_PARAMETERS = {
                             (-60.0, 60.0)),
     'pavement_off_at_f': (16.0, 'degF; cold latch clears at or above this (hysteresis)',
                           (-60.0, 60.0)),
-    'mu_on_below': (0.6, 'friction below this is low (report §3.2)', (0.0, 1.0)),
-    'mu_off_at': (0.65, 'low-friction latch clears at or above this', (0.0, 1.0)),
+    'mu_on_below': (MU_ON_BELOW, 'friction below this is low (report §3.2)', (0.0, 1.0)),
+    'mu_off_at': (MU_OFF_AT, 'low-friction latch clears at or above this', (0.0, 1.0)),
     'min_on_s': (1.0, 's; minimum time the applicator stays on', (0.0, 10.0)),
     'max_temperature_age_s': (5.0, 's; an older pavement temperature is stale', (0.5, 10.0)),
 }
@@ -145,6 +150,7 @@ class ControllerNode(Node):
             blast=BlastConfig(duration_s=p('manual_blast_s').value,
                               lease_s=p('estimate_timeout_s').value))
         self._syncing_mode = False  # the node itself sets `mode` after a service request
+        self._rule_mismatch = ''  # the detector decides by another §3.2 rule than ours
         self._status_key: tuple | None = None
         if mode.value != p('mode').value:
             self.set_parameters([Parameter('mode', value=mode.value)])
@@ -325,6 +331,10 @@ class ControllerNode(Node):
             f'decision value {msg.decision} is not known'
         self._core.on_decision(_seconds(msg.header.stamp), decision,
                                _seconds(msg.change_stamp), reason)
+        p = self.get_parameter
+        self._rule_mismatch = rule_mismatch(
+            (msg.mu_on_below, msg.mu_off_at), (p('mu_on_below').value, p('mu_off_at').value)
+        ) if p('use_detector_decision').value else ''
 
     def _on_temperature(self, msg: Temperature) -> None:
         self._core.on_temperature(_seconds(msg.header.stamp), msg.temperature)
@@ -405,6 +415,8 @@ class ControllerNode(Node):
             level, message = WARN, jumped
         elif decision.rate_unavailable:
             level, message = WARN, decision.rate_unavailable
+        elif self._rule_mismatch:
+            level, message = WARN, self._rule_mismatch
         else:
             level, message = OK, decision.detail
         scheduler = core.scheduler

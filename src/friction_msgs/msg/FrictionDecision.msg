@@ -12,3 +12,5 @@ uint8 decision                          # DECISION_*
 string reason                           # why the decision is unknown; empty otherwise
 builtin_interfaces/Time change_stamp    # estimated time the wheel crossed the change behind it
 float64 mu_level                        # friction level the decision rests on, dimensionless
+float64 mu_on_below                     # the rule decided by (report §3.2): low below this,
+float64 mu_off_at                       # and low friction clears at or above this (0, 0: not stated)

@@ -550,7 +550,7 @@ def plot_run(config: PipelineConfig, path: Path, name: str = 'skid_pad_30mph',
     axes[0].legend(loc='upper right')
     axes[1].plot(t, np.where(out.valid, out.mu, np.nan), lw=1.0, label='mu estimate')
     axes[1].plot(t, sim.mu_true, 'k--', lw=0.8, label='true mu')
-    axes[1].axhline(config.detector.mu_threshold, color='r', lw=0.6)
+    axes[1].axhline(config.detector.mu_on_below, color='r', lw=0.6)
     axes[1].set_ylabel('mu')
     axes[1].legend(loc='upper right')
     axes[2].step(t, out.low, where='post')

@@ -119,14 +119,15 @@ change_detector_node:
     min_sigma: 0.02                   # [-] floor of the standard deviation of mu
     cusum_drift: 0.5                  # [sigma] CUSUM allowance per sample (method cusum)
     cusum_threshold: 10.0             # [-] CUSUM alarm level (method cusum)
-    mu_threshold: 0.6                 # [-] lrt/cusum: enter low friction below this level
-    mu_threshold_off: 0.65            # [-] lrt/cusum: leave low friction above (hysteresis)
+    mu_on_below: 0.6                  # [-] report §3.2: low friction below this (lrt/cusum:
+                                      #     the level's line; = controller_node's)
+    mu_off_at: 0.65                   # [-] low friction clears at or above (hysteresis)
     min_dwell_s: 1.0                  # [s] minimum time between decision switches
     weighted_enter_margin: 0.04       # [-] weighted_cusum: entering test midpoint m =
-                                      #     mu_threshold + this (mu = m + span/2 against
+                                      #     mu_on_below + this (mu = m + span/2 against
                                       #     m - span/2: 0.64 tests 0.74 against 0.54)
     weighted_exit_margin: 0.03        # [-] weighted_cusum: leaving test midpoint =
-                                      #     mu_threshold_off + this
+                                      #     mu_off_at + this
     weighted_span: 0.2                # [-] weighted_cusum: distance of the two hypotheses
     weighted_threshold: 10.0          # [-] weighted_cusum: alarm level of the CUSUM (leaving
                                       #     low friction; entering it at the reference speed)

@@ -3,8 +3,8 @@
 ``ChangeDetector`` runs the configured method over the shared decision and events core
 (``detection_core``): ``weighted_cusum`` (the default, ``weighted_cusum``), ``lrt``
 (``likelihood_ratio``) or ``cusum`` (``cusum``), the last two on the shared reference test
-(``reference_test``). Low friction is entered below ``mu_threshold`` and left above
-``mu_threshold_off``, each decision held at least ``min_dwell_s``; one ``ChangeEvent`` per
+(``reference_test``). Low friction is entered below ``mu_on_below`` and left above
+``mu_off_at``, each decision held at least ``min_dwell_s``; one ``ChangeEvent`` per
 switch, at the sample from which the new decision holds.
 """
 

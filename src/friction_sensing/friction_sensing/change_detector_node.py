@@ -119,8 +119,10 @@ class ChangeDetectorNode(PipelineStageNode):
         """The current decision, stamped with the newest sample decided on (before the
         first estimate: now)."""
         state = self._tracker.snapshot
+        rule = self.config.detector
         out = FrictionDecision(decision=state.decision.value, reason=state.reason,
-                               mu_level=state.mu_level)
+                               mu_level=state.mu_level, mu_on_below=rule.mu_on_below,
+                               mu_off_at=rule.mu_off_at)
         if self._batch is None or state.sequence is None:
             out.header.stamp = self.get_clock().now().to_msg()
         else:

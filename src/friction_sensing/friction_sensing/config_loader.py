@@ -33,6 +33,8 @@ NODES = (FILTER_NODE, STEERING_NODE, DETECTOR_NODE)
 WILDCARDS = ('/**', '**')
 ROS_PARAMETERS = frozenset({'use_sim_time'})
 PIPELINE_SECTIONS = ('friction', 'validity', 'low_speed_smoothing')
+RENAMED = {'mu_threshold': 'mu_on_below', 'mu_threshold_off': 'mu_off_at'}
+"""Former parameter names: the change detector's §3.2 rule now has the controller's."""
 
 
 def load_pipeline_config(path: str | Path, ignored: Collection[str] = ()) -> PipelineConfig:
@@ -146,7 +148,8 @@ def _build(cls: type, values: object, prefix: str) -> typing.Any:
     kwargs: dict[str, object] = {}
     for key, value in values.items():
         if key not in names:
-            raise ConfigError(f'unknown parameter {prefix}{key}')
+            renamed = f' (now {RENAMED[key]})' if RENAMED.get(key) in names else ''
+            raise ConfigError(f'unknown parameter {prefix}{key}{renamed}')
         kwargs[key] = _convert(hints[key], value, f'{prefix}{key}')
     return cls(**kwargs)
 

@@ -109,9 +109,9 @@ class DecisionCore:
         pos = 0
         while pos < n:
             if self.low:
-                wanted = level[pos:] > cfg.mu_threshold_off
+                wanted = level[pos:] > cfg.mu_off_at
             else:
-                wanted = level[pos:] < cfg.mu_threshold
+                wanted = level[pos:] < cfg.mu_on_below
             switch = wanted & usable[pos:] & self.dwell_over(time[pos:])
             if not switch.any():
                 low[pos:] = self.low
@@ -159,7 +159,7 @@ class DecisionCore:
                 onset = index - self._window + 1
                 mu_before = level_before if np.isfinite(level_before) else mu_after
                 statistic = 0.0
-                threshold = cfg.mu_threshold_off if low[k] == 0 else cfg.mu_threshold
+                threshold = cfg.mu_off_at if low[k] == 0 else cfg.mu_on_below
                 method = 'threshold'
             self._pending = None
             events.append(

@@ -16,6 +16,7 @@ from friction_sensing.validation import (
     require_not_below,
     require_positive,
 )
+from snowplow_runtime.friction_decision import MU_OFF_AT, MU_ON_BELOW
 
 METHODS = ('lrt', 'cusum', 'weighted_cusum')
 VARIANCE_MODES = ('reference', 'window')
@@ -35,8 +36,8 @@ class ChangeDetectorConfig:
     min_sigma: float = 0.02
     cusum_drift: float = 0.5
     cusum_threshold: float = 10.0
-    mu_threshold: float = 0.6
-    mu_threshold_off: float = 0.65
+    mu_on_below: float = MU_ON_BELOW
+    mu_off_at: float = MU_OFF_AT
     min_dwell_s: float = 1.0
     weighted_enter_margin: float = 0.04
     weighted_exit_margin: float = 0.03
@@ -61,9 +62,9 @@ class ChangeDetectorConfig:
         require_positive('change_detector.min_sigma', self.min_sigma)
         require_non_negative('change_detector.cusum_drift', self.cusum_drift)
         require_positive('change_detector.cusum_threshold', self.cusum_threshold)
-        on = require_in_range('change_detector.mu_threshold', self.mu_threshold, 0.0, 1.0)
-        off = require_in_range('change_detector.mu_threshold_off', self.mu_threshold_off, 0.0, 1.0)
-        require_not_below('change_detector.mu_threshold_off', off, 'mu_threshold', on)
+        on = require_in_range('change_detector.mu_on_below', self.mu_on_below, 0.0, 1.0)
+        off = require_in_range('change_detector.mu_off_at', self.mu_off_at, 0.0, 1.0)
+        require_not_below('change_detector.mu_off_at', off, 'mu_on_below', on)
         require_non_negative('change_detector.min_dwell_s', self.min_dwell_s)
         require_in_range('change_detector.weighted_enter_margin', self.weighted_enter_margin,
                          -0.5, 0.5)
@@ -72,8 +73,8 @@ class ChangeDetectorConfig:
         enter, leave = self.weighted_enter_mu, self.weighted_exit_mu
         if not 0.0 <= enter <= leave <= 1.0:
             raise ConfigError(
-                f'change_detector: the weighted_cusum levels mu_threshold + '
-                f'weighted_enter_margin = {enter:g} and mu_threshold_off + '
+                f'change_detector: the weighted_cusum levels mu_on_below + '
+                f'weighted_enter_margin = {enter:g} and mu_off_at + '
                 f'weighted_exit_margin = {leave:g} must satisfy 0 <= enter <= exit <= 1'
             )
         require_positive('change_detector.weighted_span', self.weighted_span)
@@ -90,13 +91,13 @@ class ChangeDetectorConfig:
 
     @property
     def weighted_enter_mu(self) -> float:
-        """Midpoint m of the weighted CUSUM's entering test: mu_threshold + margin."""
-        return self.mu_threshold + self.weighted_enter_margin
+        """Midpoint m of the weighted CUSUM's entering test: mu_on_below + margin."""
+        return self.mu_on_below + self.weighted_enter_margin
 
     @property
     def weighted_exit_mu(self) -> float:
-        """Midpoint m of its leaving test: mu_threshold_off + margin."""
-        return self.mu_threshold_off + self.weighted_exit_margin
+        """Midpoint m of its leaving test: mu_off_at + margin."""
+        return self.mu_off_at + self.weighted_exit_margin
 
     def weighted_enter_threshold(self, speed_mps: np.ndarray | None) -> np.ndarray | float:
         """Entering threshold h(v) of the weighted CUSUM per sample (``weighted_cusum``)."""

@@ -6,8 +6,8 @@ sample's own noise variance s_k^2 = (``mu_sigma_gain`` mu_sigma_k)^2, floored at
 ``min_sigma``^2: one sample's log-likelihood ratio span (m - y_k) / s_k^2, per independent
 sample (divided by ``decorrelation_s`` in samples), is summed into g = max(0, g + step).
 Low friction is entered when g exceeds h(v) (``ChangeDetectorConfig.weighted_enter_threshold``,
-scheduled on the speed) with m = ``mu_threshold`` + ``weighted_enter_margin``; once low, the
-mirrored test with m = ``mu_threshold_off`` + ``weighted_exit_margin`` and the constant
+scheduled on the speed) with m = ``mu_on_below`` + ``weighted_enter_margin``; once low, the
+mirrored test with m = ``mu_off_at`` + ``weighted_exit_margin`` and the constant
 ``weighted_threshold`` leaves it. The sum restarts at every switch, and ``min_dwell_s`` holds
 between switches. The level is the exponential mean (``reference_time_constant_s``) since
 the last switch.

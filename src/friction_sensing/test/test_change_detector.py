@@ -15,6 +15,7 @@ from friction_sensing.change_detector import (
 )
 from friction_sensing.errors import ConfigError
 from friction_sensing.hann_mean import MovingStats
+from snowplow_runtime.friction_decision import MU_OFF_AT, MU_ON_BELOW
 
 FS = 400.0
 
@@ -269,9 +270,9 @@ def test_outputs_are_finite_for_any_input(values, method):
 @pytest.mark.parametrize(
     ('kwargs', 'message'),
     [
-        ({'mu_threshold': 1.5}, r'mu_threshold must be in \[0.0, 1.0\]'),
-        ({'mu_threshold_off': -0.1}, 'mu_threshold_off'),
-        ({'mu_threshold': 0.7, 'mu_threshold_off': 0.6}, 'must be >= mu_threshold'),
+        ({'mu_on_below': 1.5}, r'mu_on_below must be in \[0.0, 1.0\]'),
+        ({'mu_off_at': -0.1}, 'mu_off_at'),
+        ({'mu_on_below': 0.7, 'mu_off_at': 0.6}, 'must be >= mu_on_below'),
         ({'method': 'glr'}, "unknown change_detector.method 'glr'"),
         ({'test_window_s': -0.25}, 'test_window_s'),
         ({'threshold': 0.0}, 'threshold'),
@@ -284,3 +285,19 @@ def test_outputs_are_finite_for_any_input(values, method):
 def test_config_validation(kwargs, message):
     with pytest.raises(ConfigError, match=message):
         replace(ChangeDetectorConfig(), **kwargs)
+
+
+@pytest.mark.parametrize('method', ['lrt', 'cusum', 'weighted_cusum'])
+@pytest.mark.parametrize('speed_mps', [4.5, 13.4, 22.4])
+def test_the_rule_of_section_3_2_whatever_the_method(method, speed_mps):
+    """mu_on_below 0.6 and mu_off_at 0.65 frame every method's margins: a steady 0.66 is
+    never low, a steady 0.55 always becomes low, at 10, 30 and 50 mph."""
+    config = ChangeDetectorConfig(method=method)
+    assert (config.mu_on_below, config.mu_off_at) == (MU_ON_BELOW, MU_OFF_AT)
+    for seed in range(3):
+        for level, low in ((0.66, False), (0.55, True)):
+            mu = filtered_mu([(0.8, 10.0), (level, 30.0)], seed=seed, noise=0.05)
+            out = ChangeDetector(config, FS).process(mu, None, np.full(mu.size, 0.02),
+                                                     np.full(mu.size, speed_mps))
+            steady = out.low_friction[int(15 * FS):]
+            assert steady.all() if low else not out.low_friction.any(), (level, seed)

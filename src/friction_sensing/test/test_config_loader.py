@@ -50,7 +50,7 @@ def test_node_sections_override_wildcard_and_accept_dotted_names():
         steering_compensation_node:
           ros__parameters: {enabled: false}
         change_detector_node:
-          ros__parameters: {method: cusum, mu_threshold: 0.5}
+          ros__parameters: {method: cusum, mu_on_below: 0.5}
         applicator_node:
           ros__parameters: {anything: 1}
         """
@@ -63,7 +63,7 @@ def test_node_sections_override_wildcard_and_accept_dotted_names():
     assert isinstance(config.friction.normal_force_n, float)
     assert config.steering.enabled is False
     assert config.detector.method == 'cusum'
-    assert config.detector.mu_threshold == 0.5
+    assert config.detector.mu_on_below == 0.5
 
 
 @pytest.mark.parametrize(
@@ -74,7 +74,11 @@ def test_node_sections_override_wildcard_and_accept_dotted_names():
             'unknown parameter filter.biased_qmf.windw_s',
         ),
         ('filter_node: {ros__parameters: {filter_type: median}}', "unknown filter_type 'median'"),
-        ('change_detector_node: {ros__parameters: {mu_threshold: 1.2}}', 'mu_threshold'),
+        ('change_detector_node: {ros__parameters: {mu_on_below: 1.2}}', 'mu_on_below'),
+        (
+            'change_detector_node: {ros__parameters: {mu_threshold: 0.5}}',
+            r'unknown parameter detector.mu_threshold \(now mu_on_below\)',
+        ),
         ('filter_node: {ros__parameters: {hann_mean: {window_s: -1}}}', 'window_s must be > 0'),
         ('filter_node: {ros__parameters: {biased_qmf: {adapt_bias: 1}}}', 'adapt_bias'),
         (

@@ -121,7 +121,7 @@ def test_missing_column_exits_with_code_2_and_a_clear_message(tmp_path):
 
 def test_bad_parameters_file_and_missing_input_exit_with_code_2(tmp_path, capsys):
     params = tmp_path / 'params.yaml'
-    params.write_text('change_detector_node: {ros__parameters: {mu_threshold: 2.0}}')
+    params.write_text('change_detector_node: {ros__parameters: {mu_on_below: 2.0}}')
     source = tmp_path / 'run.csv'
     write_run(source, seconds=1.0)
     assert (
@@ -137,7 +137,7 @@ def test_bad_parameters_file_and_missing_input_exit_with_code_2(tmp_path, capsys
         )
         == 2
     )
-    assert 'mu_threshold' in capsys.readouterr().err
+    assert 'mu_on_below' in capsys.readouterr().err
     assert (
         main(
             [
@@ -227,7 +227,7 @@ def test_unknown_sections_beside_known_ones_are_one_warning_naming_them(tmp_path
     params, source, target = tmp_path / 'p.yaml', tmp_path / 'run.csv', tmp_path / 'out.csv'
     params.write_text(
         PARAMS.read_text(encoding='utf-8')
-        + 'change_detectr_node:\n  ros__parameters:\n    mu_threshold: 0.5\n'
+        + 'change_detectr_node:\n  ros__parameters:\n    mu_on_below: 0.5\n'
         + '/plow/daq_node:\n  ros__parameters:\n    source: csv\n'
     )
     write_run(source, seconds=1.0)

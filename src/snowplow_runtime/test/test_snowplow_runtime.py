@@ -176,3 +176,15 @@ def test_run_node_does_not_start_once_a_stop_was_requested(signal_handlers):
     run_node(recorder.node, 'runtime_test_node', (SettingError,), [])
     assert recorder.calls == []
     assert not rclpy.ok()
+
+
+def test_a_detector_rule_other_than_the_controllers_is_named():
+    from snowplow_runtime.friction_decision import MU_OFF_AT, MU_ON_BELOW, rule_mismatch
+
+    ours = (MU_ON_BELOW, MU_OFF_AT)
+    assert rule_mismatch(ours, ours) == ''
+    assert rule_mismatch((0.0, 0.0), ours) == ''  # not stated
+    assert rule_mismatch((0.55, 0.65), ours) == (
+        'the change detector decides low below 0.55 and clears at 0.65; this controller is '
+        'set to 0.6 and 0.65')
+    assert rule_mismatch((0.6, 0.7), ours)
