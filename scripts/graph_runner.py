@@ -463,6 +463,12 @@ class Coverage:
     treated_m: float
     treated_low_m: float
 
+    @classmethod
+    def of(cls, low_friction: Intervals, treated: Intervals) -> Coverage:
+        """The coverage of the road intervals `low_friction` by the `treated` ones."""
+        return cls(low_friction, treated, _length(low_friction), _length(treated),
+                   _overlap(treated, low_friction))
+
     @property
     def coverage(self) -> float:
         """Share of the low-friction road that received material (nan without any)."""
@@ -488,7 +494,7 @@ def spreader_coverage(run: GraphRun, scenario: Path, wheel_to_spreader_m: float,
               for on, off in relay_on_intervals(run.states)]
     treated = [(a, min(b, end_m)) for a, b in spread if a < end_m]
     low = low_friction_road(scenario, mu_threshold, end_m)
-    return Coverage(low, treated, _length(low), _length(treated), _overlap(treated, low))
+    return Coverage.of(low, treated)
 
 
 MATCH_WINDOW_S = 2.0

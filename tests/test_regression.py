@@ -3,7 +3,8 @@
 Each bag of tests/regression/bags/ is played into the friction nodes, the controller and
 the relay on the bag's own clock; what they publish is reduced to key metrics (decision
 transitions, μ per steady segment, applicator and relay edges, alerts, message counts)
-and compared with tests/regression/golden/. After an intended change of behaviour:
+and compared with tests/regression/golden/, and where the relay put material is checked
+against the bag's true μ (coverage and waste). After an intended change of behaviour:
 `python tests/regression/regenerate.py` (README, "Regression bags").
 """
 
@@ -33,13 +34,38 @@ def differences(recording: Recording, name: str) -> list[str]:
     return compare(load_golden(name), key_metrics(recording))
 
 
-@pytest.mark.parametrize('bag', BAGS, ids=[bag.name for bag in BAGS])
-def test_the_replay_matches_the_golden_metrics(bag):
-    found = differences(replay(bag.path), bag.name)
-    assert not found, (f'{bag.name} differs from tests/regression/golden/{bag.name}.yaml '
+MIN_COVERAGE = 0.95
+"""Share of the low-friction road that must get material (issue targets, whole graph) ..."""
+MAX_WASTE = 0.05
+"""... the most of the material that may land on other road ..."""
+MAX_HIGH_FRICTION_SHARE = 0.01
+"""... and the most of the distance driven that may be treated high-friction road."""
+
+
+@pytest.fixture(scope='module', params=BAGS, ids=[bag.name for bag in BAGS])
+def replayed(request) -> tuple[str, Recording]:
+    """Each bag replayed once through the graph, for the tests below."""
+    return request.param.name, replay(request.param.path)
+
+
+def test_the_replay_matches_the_golden_metrics(replayed):
+    name, recording = replayed
+    found = differences(recording, name)
+    assert not found, (f'{name} differs from tests/regression/golden/{name}.yaml '
                        '(- golden, + now); after an intended change run '
                        '`python tests/regression/regenerate.py --only '
-                       f'{bag.name}`:\n' + '\n'.join(found))
+                       f'{name}`:\n' + '\n'.join(found))
+
+
+def test_the_material_lands_where_the_true_friction_is_low(replayed):
+    """Against the drive's true μ, not the previous run: the low-friction road is treated,
+    and little else."""
+    name, recording = replayed
+    truth = key_metrics(recording)['truth']
+    if truth['low_friction_m'] > 0.0:
+        assert truth['coverage'] >= MIN_COVERAGE, (name, truth)
+    assert truth['waste'] <= MAX_WASTE, (name, truth)
+    assert truth['high_friction_treated_share'] <= MAX_HIGH_FRICTION_SHARE, (name, truth)
 
 
 ALARM_THRESHOLD = {'lrt': 'threshold', 'cusum': 'cusum_threshold',

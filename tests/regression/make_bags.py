@@ -59,11 +59,14 @@ BAGS: tuple[RegressionBag, ...] = (
     RegressionBag('dry_drive_manoeuvres', 'long_dry_drive', duration_s=75.0),
     RegressionBag('roadwatch_dropout', str(HERE / 'scenarios' / 'roadwatch_dropout.yaml'),
                   pavement_gap_s=(4.0, 14.0)),
+    RegressionBag('rough_dry_drive', str(HERE / 'scenarios' / 'rough_dry_drive.yaml')),
+    RegressionBag('bumps_onto_ice', str(HERE / 'scenarios' / 'bumps_onto_ice.yaml')),
 )
 """The committed bags. The dry drive's 75 s hold two lane changes, a bump and the start
 of a curve. In the dropout the temperature is stale (older than the controller's
 max_temperature_age_s, 5 s) from 9 s to 14 s, while the truck reaches the ice (10.7 s):
-no material until the temperature is back."""
+no material until the temperature is back. The rough drive is ISO 8608 class C with
+lane changes, a curve, bumps and dips; the bump drive goes onto ice and back over them."""
 
 
 def bag_named(name: str) -> RegressionBag:

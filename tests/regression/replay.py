@@ -27,6 +27,7 @@ import argparse
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
+import math
 import os
 from pathlib import Path
 import subprocess
@@ -37,12 +38,14 @@ from typing import Any
 import _workspace  # noqa: F401  (scripts/ and tests/ on sys.path, DDS isolated)
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from graph_runner import Coverage, Intervals, WheelTrack, controller_defaults, relay_on_intervals
 from make_bags import BAGS, PAVEMENT, bag_named
 import numpy as np
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Temperature
+from std_msgs.msg import Header
 import yaml
 
 from daq_driver.bag_io import open_bag
@@ -424,15 +427,20 @@ def _mu(value: float) -> float:
     return round(float(value), MU_DECIMALS)
 
 
-def _truth(bag: Path) -> np.ndarray:
-    """The simulator's μ per sample sequence number, from the bag."""
+def _bag_messages(bag: Path, topic: str) -> list[Any]:
+    """Every message on `topic` in the bag (rosbags' types), in bag order."""
     reader = open_bag(bag)
     try:
-        connections = [c for c in reader.connections if c.topic == TRUTH]
-        parts = [reader.deserialize(raw, c.msgtype)
-                 for c, _, raw in reader.messages(connections=connections)]
+        connections = [c for c in reader.connections if c.topic == topic]
+        return [reader.deserialize(raw, c.msgtype)
+                for c, _, raw in reader.messages(connections=connections)]
     finally:
         reader.close()
+
+
+def _truth(bag: Path) -> np.ndarray:
+    """The simulator's μ per sample sequence number, from the bag."""
+    parts = _bag_messages(bag, TRUTH)
     mu = np.empty(sum(len(p.mu) for p in parts))
     for part in parts:
         mu[part.first_sequence:part.first_sequence + len(part.mu)] = part.mu
@@ -528,6 +536,58 @@ def alerts(reports: Sequence[tuple[float, DiagnosticStatus]]) -> list[dict]:
     return episodes
 
 
+def _wheel_track(bag: Path) -> WheelTrack:
+    """The wheel's road position over data time, from the bag's samples."""
+    return WheelTrack([WheelSamples(
+        header=Header(stamp=TimeMsg(sec=m.header.stamp.sec, nanosec=m.header.stamp.nanosec)),
+        first_sequence=m.first_sequence, sample_rate=m.sample_rate, speed=m.speed.tolist())
+        for m in _bag_messages(bag, SAMPLES)])
+
+
+def _intervals(x: np.ndarray, inside: np.ndarray) -> Intervals:
+    """The road intervals of positions `x` where `inside` holds."""
+    edges = np.flatnonzero(np.diff(np.r_[False, inside, False].astype(np.int8)))
+    return [(float(x[a]), float(x[b - 1])) for a, b in zip(edges[::2], edges[1::2],
+                                                            strict=True)]
+
+
+def truth_coverage(recording: Recording, truth: np.ndarray) -> dict[str, float | None]:
+    """Where the relay put material against the drive's true μ, in road metres, with the
+    spreader `wheel_to_spreader_m` behind the wheel and `response_s` late: the coverage of
+    the low friction the law must treat (true μ below mu_on_below where the wheel passed
+    it with a fresh pavement temperature; every bag is at 10 °F), and the waste, material
+    on road whose true μ is not below mu_on_below."""
+    law = controller_defaults()
+    behind, response = law['wheel_to_spreader_m'], law['response_s']
+    track = _wheel_track(recording.bag)
+    t = track.t0 + np.arange(len(truth)) / track.rate
+    x = track.position(t)
+    pavement = np.array(sorted(_seconds(m.header.stamp) for m in
+                               _bag_messages(recording.bag, PAVEMENT)))
+    newest = np.searchsorted(pavement, t, side='right') - 1
+    fresh = (newest >= 0) & (t - pavement[np.maximum(newest, 0)]
+                             <= law['max_temperature_age_s'])
+    end_m = float(x[-1]) - behind  # the spreader's place at the last sample
+    low = truth < law['mu_on_below']
+    treated = [(a, b) for a, b in ((float(track.position(on + response)) - behind,
+                                    min(float(track.position(off + response)) - behind, end_m))
+                                   for on, off in relay_on_intervals(recording.messages[STATE]))
+               if a < end_m]
+
+    def on_road(inside: np.ndarray) -> Coverage:
+        return Coverage.of([(a, min(b, end_m)) for a, b in _intervals(x, inside) if a < end_m],
+                           treated)
+
+    required, wasted = on_road(low & fresh), on_road(low)
+    driven = end_m - float(x[0])
+    return {'driven_m': round(driven, 1), 'low_friction_m': round(required.low_friction_m, 1),
+            'treated_m': round(required.treated_m, 1),
+            'coverage': None if math.isnan(required.coverage) else round(required.coverage, 3),
+            'waste': round(wasted.waste, 3),
+            'high_friction_treated_share': round(
+                (wasted.treated_m - wasted.treated_low_m) / driven, 4)}
+
+
 def key_metrics(recording: Recording) -> dict[str, Any]:
     """The readable summary of a replay that a golden file keeps."""
     messages = recording.messages
@@ -552,6 +612,7 @@ def key_metrics(recording: Recording) -> dict[str, Any]:
         'relay_edges': relay_edges(states),
         'relay_ended_off': not states[-1].applicator_on,
         'alerts': alerts(reports),
+        'truth': truth_coverage(recording, truth),
     }
 
 

@@ -6,7 +6,7 @@ counts:
   /friction/estimate: 3000
   /friction/surface_event: 0
   /applicator/command: 389
-  /applicator/state: 781
+  /applicator/state: 780
   /diagnostics (controller_node): 77
 decisions: []
 mu_segments:
@@ -26,3 +26,10 @@ alerts:
   from_s: 76.0
   to_s: 77.0
   reports: 2
+truth:
+  driven_m: 1502.7
+  low_friction_m: 0
+  treated_m: 0
+  coverage: null
+  waste: 0.0
+  high_friction_treated_share: 0.0

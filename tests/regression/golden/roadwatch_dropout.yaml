@@ -6,7 +6,7 @@ counts:
   /friction/estimate: 1504
   /friction/surface_event: 1
   /applicator/command: 204
-  /applicator/state: 409
+  /applicator/state: 408
   /diagnostics (controller_node): 40
 decisions:
 - sequence: 4381
@@ -26,7 +26,7 @@ mu_segments:
   mu_mean: 0.154
 applicator_edges:
 - apply: true
-  time_s: 14.1
+  time_s: 14.15
   reason: apply
   late: true
 - apply: false
@@ -35,7 +35,7 @@ applicator_edges:
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 14.0
+  time_s: 14.05
 - applicator_on: false
   time_s: 38.6
 relay_ended_off: true
@@ -45,10 +45,17 @@ alerts:
   to_s: 1.0
   reports: 1
 - reason: temperature_stale
-  from_s: 10.0
-  to_s: 13.0
-  reports: 4
+  from_s: 9.0
+  to_s: 14.0
+  reports: 6
 - reason: friction_invalid
   from_s: 39.0
   to_s: 40.0
   reports: 2
+truth:
+  driven_m: 414.0
+  low_friction_m: 257.6
+  treated_m: 261.6
+  coverage: 1.0
+  waste: 0.0
+  high_friction_treated_share: 0.0

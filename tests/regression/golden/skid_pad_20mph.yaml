@@ -6,7 +6,7 @@ counts:
   /friction/estimate: 2238
   /friction/surface_event: 1
   /applicator/command: 296
-  /applicator/state: 592
+  /applicator/state: 593
   /diagnostics (controller_node): 58
 decisions:
 - sequence: 15220
@@ -52,3 +52,10 @@ alerts:
   from_s: 57.0
   to_s: 58.0
   reports: 2
+truth:
+  driven_m: 494.0
+  low_friction_m: 155.7
+  treated_m: 155.6
+  coverage: 0.999
+  waste: 0.0
+  high_friction_treated_share: 0.0

@@ -30,7 +30,7 @@ mu_segments:
   mu_mean: 0.172
 applicator_edges:
 - apply: true
-  time_s: 15.5
+  time_s: 15.55
   reason: apply
   late: true
 - apply: false
@@ -39,7 +39,7 @@ applicator_edges:
   late: false
 relay_edges:
 - applicator_on: true
-  time_s: 15.4
+  time_s: 15.45
 - applicator_on: false
   time_s: 23.4
 relay_ended_off: true
@@ -52,3 +52,10 @@ alerts:
   from_s: 24.0
   to_s: 25.0
   reports: 2
+truth:
+  driven_m: 494.0
+  low_friction_m: 155.7
+  treated_m: 152.4
+  coverage: 0.979
+  waste: 0.0
+  high_friction_treated_share: 0.0
