@@ -8,8 +8,9 @@ and the relay. The demo ends by itself when the scenario is over; Ctrl-C (or SIG
 stops it earlier, cleanly. Every node is then stopped with SIGINT (the relay drives its
 output OFF), a summary is printed (decision transitions and their delays, where material
 landed) and the run is plotted like report Fig. 2.5, with the relay timeline. Beside the
-graph, treatment_logger_node records the drive (positions from a simulated route until a
-GNSS receiver exists) to <results>/<scenario>.gpkg, and the shift report of that record
+graph, the simulated J1939 bus and GNSS receiver (vehicle_bus_node, gnss_node) drive the
+same scenario, and treatment_logger_node records the drive with the receiver's positions
+to <results>/<scenario>.gpkg, and the shift report of that record
 (totals, <scenario>_shift.png map, <scenario>.csv) is printed.
 
 Exits 0 when every node stopped cleanly and the relay ended OFF, 1 otherwise.
@@ -68,6 +69,8 @@ from snowplow_runtime.units import (  # noqa: E402
     fahrenheit_to_celsius,
     mph_to_mps,
 )
+
+from snowplow_graph import VEHICLE_INPUTS  # noqa: E402
 
 DEFAULT_SCENARIO = 'skid_pad_30mph'
 RESULTS = WORKSPACE / 'results' / 'demo'
@@ -351,13 +354,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     signal.signal(signal.SIGTERM, stop.handle)
     config = controller_defaults()
     error: Exception | None = None
-    logger = TreatmentLogger(args.results_dir / f'{args.scenario.stem}.gpkg')
+    logger = TreatmentLogger(args.results_dir / f'{args.scenario.stem}.gpkg', route_fix=False)
     with tempfile.TemporaryDirectory(prefix='snowplow_demo_') as workdir:
         drive = SimulatedDrive(args.scenario, args.pavement_f, Path(workdir),
-                               stop_requested=stop)
+                               stop_requested=stop, vehicle_sims=True)
         try:
             with logger, drive, StatusLine(drive) as status:
-                status.say(f'[demo] starting {len(NODES) + 2} nodes; Ctrl-C stops the demo')
+                status.say(f'[demo] starting {len(NODES) + 2 + len(VEHICLE_INPUTS)} nodes; '
+                           'Ctrl-C stops the demo')
                 drive.wait(lambda: logger.joined() or stop(), 30)
                 if drive.start_daq():
                     status.say(f'[demo] graph matched: driving {args.scenario.stem}')

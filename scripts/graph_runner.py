@@ -46,7 +46,7 @@ from roadwatch_driver.simulator import DEFAULT_RATE_HZ, RoadWatchSimulator
 from snowplow_runtime.units import fahrenheit_to_celsius, mph_to_mps
 
 from node_processes import NodeProcess, finish, interrupt, start, wait_until
-from snowplow_graph import GRAPH
+from snowplow_graph import GRAPH, VEHICLE_INPUTS
 from topic_probe import TopicProbe
 
 DAQ = ('daq_driver', 'daq_node')
@@ -176,19 +176,25 @@ class SimulatedDrive:
     stops every node (SIGINT, SIGKILL after a timeout) and keeps the recording and the
     nodes' exit codes and output in `run`. Waits end early once `stop_requested()`.
     `parameters` adds `name:=value` settings per node; `restart` starts a node again;
-    the simulated sensor sends `roadwatch_rate_hz` frames a second.
+    the simulated sensor sends `roadwatch_rate_hz` frames a second. With `vehicle_sims`
+    the simulated J1939 bus and GNSS receiver (VEHICLE_INPUTS, `simulate`) drive the same
+    scenario, started just before daq_node so that the three begin it together.
     """
 
     def __init__(self, scenario: Path, pavement_f: float, workdir: Path, *,
                  stop_requested: Callable[[], bool] = lambda: False,
                  parameters: Mapping[str, Sequence[str]] | None = None,
-                 roadwatch_rate_hz: float = DEFAULT_RATE_HZ) -> None:
+                 roadwatch_rate_hz: float = DEFAULT_RATE_HZ,
+                 vehicle_sims: bool = False) -> None:
         self.scenario = scenario
+        self._vehicle_sims = VEHICLE_INPUTS if vehicle_sims else ()
         self.stop_requested = stop_requested
         self.run: GraphRun | None = None
         self._link = str(workdir / 'roadwatch')
         self._parameters = {
-            'roadwatch_node': [f'port:={self._link}'], DAQ[1]: [f'sim.scenario:={scenario}']}
+            'roadwatch_node': [f'port:={self._link}'], DAQ[1]: [f'sim.scenario:={scenario}'],
+            **{name: ['simulate:=true', f'sim.scenario:={scenario}']
+               for _, name in VEHICLE_INPUTS}}
         for name, settings in (parameters or {}).items():
             self._parameters[name] = [*self._parameters.get(name, []), *settings]
         self._procs: dict[str, NodeProcess] = {}
@@ -218,7 +224,8 @@ class SimulatedDrive:
                 # of KeyboardInterrupt: let every live node join the graph first.
                 wait_until(self._all_joined, JOIN_TIMEOUT_S)
             # the source first, the relay (whose final state is OFF) last
-            order = [DAQ[1], *(name for _, name in NODES)]
+            order = [*(name for _, name in self._vehicle_sims), DAQ[1],
+                     *(name for _, name in NODES)]
             exits = {name: interrupt(self._procs[name]) for name in order if name in self._procs}
             if self._probe is not None:
                 recorded = {topic: self._probe.messages(topic) for topic in RECORDED}
@@ -313,6 +320,8 @@ class SimulatedDrive:
         self.wait(self.stop_requested, SETTLE_S)
         if self.stop_requested():
             return False
+        for package, name in self._vehicle_sims:
+            self._procs[name] = self._start(package, name)
         self._procs[DAQ[1]] = self._start(*DAQ)
         return True
 

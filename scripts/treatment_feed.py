@@ -2,10 +2,10 @@
 
 `DriveFeed` publishes the inputs of a `TreatmentDrive` (friction estimates, decisions,
 temperatures, commands, relay states and fixes) as the graph would, from a TopicProbe;
-the tests and the CPU benchmark use it. `RouteFix` is the demo's stand-in for the GNSS
-receiver until one exists: it integrates the wheel's sampled speed and publishes
-`gnss/fix` along a `SimulatedRoute`, stamped with the sample time; `TreatmentLogger`
-runs the logger with it beside the demo's graph.
+the tests and the CPU benchmark use it. `RouteFix` stands in for a GNSS receiver: it
+integrates the wheel's sampled speed and publishes `gnss/fix` along a `SimulatedRoute`,
+stamped with the sample time. `TreatmentLogger` runs the logger beside a graph, with it or
+with a gnss_node's fixes.
 """
 
 from __future__ import annotations
@@ -158,11 +158,13 @@ class RouteFix:
 
 
 class TreatmentLogger:
-    """treatment_logger_node writing a fresh `record` with the GNSS stand-in; a context
-    manager: leaving stops it (SIGINT: it writes its open segment) and keeps its exit."""
+    """treatment_logger_node writing a fresh `record`, with the GNSS stand-in unless
+    `route_fix` is False (a gnss_node gives the fixes); a context manager: leaving stops it
+    (SIGINT: it writes its open segment) and keeps its exit."""
 
-    def __init__(self, record: Path) -> None:
+    def __init__(self, record: Path, route_fix: bool = True) -> None:
         self.record = record
+        self._route_fix = route_fix
         self.exit: tuple[int, str] | None = None
         self._probe: TopicProbe | None = None
         self._proc: NodeProcess | None = None
@@ -171,7 +173,8 @@ class TreatmentLogger:
         self.record.parent.mkdir(parents=True, exist_ok=True)
         self.record.unlink(missing_ok=True)  # a new drive, not a restart of the last one
         self._probe = TopicProbe('gnss_stand_in')
-        RouteFix(self._probe)
+        if self._route_fix:
+            RouteFix(self._probe)
         self._proc = start('applicator_control', 'treatment_logger_node', '--ros-args',
                            '-p', f'record_file:={self.record}')
         return self

@@ -1,7 +1,8 @@
 """The demo (scripts/demo.py): unattended on a short drive, and stopped by SIGINT half-way.
 
 Each test runs the demo as its own process on a ~15 s dry -> ice -> dry scenario written
-to the test's tmp directory, with the plot going there too.
+to the test's tmp directory, with the plot going there too; the simulated J1939 bus and
+GNSS receiver drive it too, and the treatment record takes its positions from gnss_node.
 """
 
 from __future__ import annotations
@@ -105,7 +106,7 @@ def test_the_demo_drives_the_scenario_unattended_and_plots_it(tmp_path):
                  'summary of short_ice, pavement 10 °F', 'drove ',
                  'decision LOW at', 'detection delay', 'decision ok',
                  'm of low-friction road under the spreader', 'm on high-friction road',
-                 'relay OFF at the end', 'all 8 nodes stopped cleanly, relay OFF',
+                 'relay OFF at the end', 'all 10 nodes stopped cleanly, relay OFF',
                  'shift short_ice:', 'material placed', 'lane-miles'):
         assert line in out, f'{line!r} missing from:\n{out}'
     assert STATUS.search(out), f'no status line in:\n{out}'
@@ -119,10 +120,13 @@ def test_the_demo_drives_the_scenario_unattended_and_plots_it(tmp_path):
     db = sqlite3.connect(f'file:{record}?mode=ro', uri=True)
     (driven, treated), = db.execute('SELECT sum(length_m), sum(treated_m) '
                                     'FROM treatment_segments').fetchall()
+    (segments, placed), = db.execute('SELECT count(*), count(geom) FROM treatment_segments '
+                                     'WHERE (flags & 1) = 0').fetchall()  # Flag.NO_FIX
     db.close()
     drove = float(out.split('drove ')[1].split(' m')[0])
     assert driven == pytest.approx(drove, abs=15.0)
     assert treated > 20.0, 'the spread over the ice is not in the record'
+    assert placed == segments > 0, 'no segment has a position from gnss_node'
     assert demo.plot.with_name('short_ice_shift.png').stat().st_size > 20_000
     assert demo.plot.with_name('short_ice.csv').is_file()
 
@@ -134,7 +138,7 @@ def test_sigint_stops_every_node_and_the_relay_ends_off(tmp_path):
     try:
         assert demo.wait_for('graph matched: driving', timeout_s=45), demo.output
         groups = demo.node_groups()
-        assert len(groups) == 8, f'expected the 8 nodes as children, got {groups}'
+        assert len(groups) == 10, f'expected the 10 nodes as children, got {groups}'
         time.sleep(3.0)
         demo.proc.send_signal(signal.SIGINT)
         code = demo.finish(timeout_s=45)
