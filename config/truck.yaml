@@ -41,7 +41,8 @@ daq_node:
   ros__parameters:
     source: comedi
     speed:
-      source: bus                 # CCVS1 wheel-based speed; gnss as the fallback
+      source: bus                 # CCVS1 wheel-based speed; gnss as the fallback; pulse for
+                                  # a VSS wire on the 626's counter (set pulses_per_m)
       bus_max_age_s: 0.3
       gnss_max_age_s: 1.5
     sample_rate_hz: 400.0

@@ -10,9 +10,11 @@ rate, dropped samples and flag counts, and warns of those since its previous rep
 the last `zero_offset_window_s` of data.
 
 Each sample's speed comes from `speed.source`: the analog channel, the vehicle bus
-(`vehicle/twist`, linear.x) or GNSS (`gnss/vel`, its horizontal norm). An external speed
-older than the source's max age, or missing, makes the samples' speed NaN with
-FLAG_SPEED_STALE (`SpeedSelector`); /diagnostics reports the source and the speed's age.
+(`vehicle/twist`, linear.x), GNSS (`gnss/vel`, its horizontal norm) or the vehicle speed
+sensor's pulses on a counter (`pulse`: the Sensoray 626's counter through comedi, or one
+simulated from the drive; `pulse_speed`). An external speed older than the source's max
+age, or missing, makes the samples' speed NaN with FLAG_SPEED_STALE (`SpeedSelector`);
+/diagnostics reports the source and the speed's age.
 
 Recorded and simulated sources are paced at `rate_factor` times real time; 0 means as
 fast as every subscriber acknowledges (reliable QoS, nothing lost). With
@@ -46,6 +48,7 @@ from std_srvs.srv import Trigger
 from daq_driver.analog_front_end import CHANNELS, ZEROED_CHANNELS, AnalogFrontEnd
 from daq_driver.calibration import AdcRange, ChannelCalibration, estimate_zero_offsets
 from daq_driver.errors import DaqError
+from daq_driver.pulse_speed import ComediPulseCounter, PulseSpeedMeter, SimPulseCounter
 from daq_driver.sample_sources import (
     BagSource,
     ComediSource,
@@ -106,6 +109,8 @@ class DaqNode(Node):
         self._diagnostics = DiagnosticsPublisher(self)
         self.create_service(Trigger, '~/zero_offset', self._zero_offset)
         self._speed = self._speed_selector()
+        self._pulses, self._pulse_meter = self._pulse_counter()
+        self._pulse_error = ''
         self._speed_stamp = SpeedStamp(self._speed.source, math.nan, 0.0, False)
 
         window = round(p('zero_offset_window_s').value * self._fs)
@@ -162,6 +167,15 @@ class DaqNode(Node):
         d('speed.gnss_max_age_s', 1.5, _describe(
             's; an older GNSS speed is stale (receivers send at 1-10 Hz)',
             floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
+        d('speed.pulse_max_age_s', 0.5, _describe(
+            's; an older pulse-counter speed (a failed read) is stale',
+            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
+        d('speed.pulses_per_m', 5.0, _describe(
+            'vehicle speed sensor pulses per m (pulses per mile / 1609.344)',
+            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=1000.0)]))
+        d('speed.pulse_window_s', 0.25, _describe(
+            's of pulses each speed counts (longer: smoother, later)',
+            floating_point_range=[FloatingPointRange(from_value=0.02, to_value=5.0)]))
         d('diagnostics_period_s', 1.0, _describe('s between /diagnostics reports'))
         d('sim.scenario', 'skid_pad_30mph', _describe('scenario name or YAML path'))
         d('sim.seed', -1, _describe('noise seed; -1 = the scenario\'s'))
@@ -175,6 +189,9 @@ class DaqNode(Node):
         d('comedi.channels', [0, 1, 2, 3], _describe(
             f'analog inputs of {", ".join(CHANNELS)}'))
         d('comedi.range_index', 0, _describe('comedi range of the inputs (0: ±10 V)'))
+        d('comedi.counter_subdevice', 5, _describe(
+            'counter subdevice of the speed pulses (s626: 5)'))
+        d('comedi.counter_channel', 0, _describe('counter channel of the speed pulses'))
         for channel in CHANNELS:
             d(f'calibration.{channel}.gain', DEFAULT_GAINS[channel], _describe(
                 'SI units per volt: si = gain * (volts - offset_v)', read_only=False))
@@ -233,10 +250,10 @@ class DaqNode(Node):
 
     def _speed_selector(self) -> SpeedSelector:
         source = self.get_parameter('speed.source').value
-        external = source in ('bus', 'gnss')
+        external = source != 'analog'
         selector = SpeedSelector(source, self.get_parameter(
             f'speed.{source}_max_age_s').value if external else 1.0)
-        if not external:
+        if source not in ('bus', 'gnss'):
             return selector
         topic = 'vehicle/twist' if source == 'bus' else 'gnss/vel'
 
@@ -247,6 +264,35 @@ class DaqNode(Node):
 
         self.create_subscription(TwistStamped, topic, take, qos_profile_sensor_data)
         return selector
+
+    def _pulse_counter(self) -> tuple[SimPulseCounter | ComediPulseCounter | None,
+                                      PulseSpeedMeter | None]:
+        """The speed pulse counter of `speed.source` pulse: simulated with the sim source,
+        the board's with comedi."""
+        p = self.get_parameter
+        if p('speed.source').value != 'pulse':
+            return None, None
+        meter = PulseSpeedMeter(p('speed.pulses_per_m').value, p('speed.pulse_window_s').value)
+        if self._source_name == 'sim':
+            return SimPulseCounter(p('speed.pulses_per_m').value), meter
+        if self._source_name == 'comedi':
+            return ComediPulseCounter(p('comedi.device').value,
+                                      p('comedi.counter_subdevice').value,
+                                      p('comedi.counter_channel').value), meter
+        raise DaqError(f'speed.source pulse needs the sim or comedi source, not '
+                       f'{self._source_name} (a recording carries its own speed)')
+
+    def _count_pulses(self, block: SampleBlock) -> None:
+        """Read the pulse counter at the end of `block` and hand its speed over."""
+        try:
+            count, at_s = self._pulses.read(block)
+        except DaqError as error:  # no speed: it goes stale after speed.pulse_max_age_s
+            self._pulse_error = str(error)
+            return
+        self._pulse_error = ''
+        speed = self._pulse_meter.add(count, at_s)
+        if math.isfinite(speed):
+            self._speed.update(speed, time.monotonic())
 
     # --- streaming --------------------------------------------------------------------
     def _pace(self) -> None:
@@ -314,6 +360,8 @@ class DaqNode(Node):
             self._sequence += block.dropped_before
         scale = 1.0 if self._publish_clock or self._rate_factor == 0.0 else self._rate_factor
         stamp_s = self._ros_t0 + (block.time_s[0] - self._data_t0) / scale
+        if self._pulses is not None:
+            self._count_pulses(block)
         speed, flags, self._speed_stamp = self._speed.stamp(
             block.speed_mps, block.flags.astype(np.uint8), time.monotonic())
         msg = WheelSamples(
@@ -392,7 +440,8 @@ class DaqNode(Node):
         values = {**c, 'measured_rate_hz': f'{self._measured_rate():.1f}',
                   'nominal_rate_hz': self._fs, 'next_sequence': self._sequence,
                   'source': self._source_name, 'speed_source': speed.source,
-                  'speed_age_s': f'{speed.age_s:.3f}', 'speed_stale': speed.stale}
+                  'speed_age_s': f'{speed.age_s:.3f}', 'speed_stale': speed.stale,
+                  **({'pulse_counter_error': self._pulse_error} if self._pulses else {})}
         self._diagnostics.publish(self._diagnostics.status(
             'friction wheel DAQ', level, message, self._hardware_id(), values))
 
@@ -405,6 +454,8 @@ class DaqNode(Node):
     def destroy_node(self) -> None:
         self._running = False
         self._source.close()
+        if self._pulses is not None:
+            self._pulses.close()
         super().destroy_node()
 
 

@@ -1,8 +1,9 @@
-"""Which speed each friction-wheel sample carries: the analog channel, the bus or GNSS.
+"""Which speed each friction-wheel sample carries: the analog channel, the bus, GNSS or
+the vehicle-speed-sensor pulse counter.
 
-With `analog` the samples keep the DAQ's speed channel. With `bus` (vehicle/twist) or
-`gnss` (gnss/vel) the newest speed received is used while it is no older than the
-source's `max_age_s`; a stale, missing or non-finite speed gives NaN with
+With `analog` the samples keep the DAQ's speed channel. With `bus` (vehicle/twist),
+`gnss` (gnss/vel) or `pulse` (`pulse_speed`) the newest speed is used while it is no
+older than the source's `max_age_s`; a stale, missing or non-finite speed gives NaN with
 FLAG_SPEED_STALE, so the estimate downstream is invalid for those samples (the pipeline
 takes only finite speeds), never a guess. Times are one monotonic clock, in seconds.
 """
@@ -17,7 +18,7 @@ import numpy as np
 from daq_driver.errors import DaqError
 from daq_driver.sample_flags import SampleFlag
 
-SPEED_SOURCES = ('analog', 'bus', 'gnss')
+SPEED_SOURCES = ('analog', 'bus', 'gnss', 'pulse')
 
 
 @dataclass(frozen=True)
