@@ -641,7 +641,8 @@ def test_a_detector_parameter_change_during_a_spot_stops_until_it_has_decided_ag
     until it has settled on the stream again, so the spreader goes OFF at once."""
     wait_until_spreading(graph)
     fault_s = time.time()
-    value = Parameter('mu_on_below', value=0.58).to_parameter_msg()
+    # not the §3.2 rule: the controller would warn of a detector deciding by another one
+    value = Parameter('weighted_threshold', value=10.5).to_parameter_msg()
     result = graph.call(SetParameters, '/change_detector_node/set_parameters',
                         SetParameters.Request(parameters=[value])).results[0]
     assert result.successful, result.reason
@@ -650,6 +651,8 @@ def test_a_detector_parameter_change_during_a_spot_stops_until_it_has_decided_ag
                 if stamp_seconds(d.header.stamp) >= fault_s and d.reason == 'parameters changed']
 
     assert wait_until(restarted, 5), 'the decision did not restart'
+    assert wait_until(lambda: any(stamp_seconds(s.header.stamp) > fault_s and not s.applicator_on
+                                  for s in graph.messages(STATE)), 5), 'still spreading'
     record_row(graph, 'change_detector_node parameter change (from its unknown decision)',
                restarted()[0], 0.0)
     assert_recovered(graph, len(graph.messages(DIAGNOSTICS)), time.monotonic())
