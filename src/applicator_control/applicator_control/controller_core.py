@@ -15,7 +15,11 @@ turns its output into relay commands:
   schedule on the new time line;
 * the operator's mode (`operator_modes.Mode`) decides whether the law's output reaches
   the relay; a manual blast spreads for a bounded time whatever the law says, each of its
-  ONs leased to the blast's end and at most `BlastConfig.lease_s` ahead.
+  ONs leased to the blast's end and at most `BlastConfig.lease_s` ahead;
+* off by default, another truck's low-friction report (`fleet_hint.HintBook`) counts as
+  low friction at the wheel while the truck's fix is on the reported spot: its edges are
+  timed by L/V like the others, every input fault still switches OFF, and an ON it drives
+  is leased to the hint's age limit and the fix's timeout, stopped at once when either ends.
 
 Times are the node's clock in seconds.
 """
@@ -33,6 +37,7 @@ from applicator_control.control_law import (
     SpotTreatmentControlLaw,
 )
 from applicator_control.errors import ConfigurationError, InvalidInputError, UnknownNameError
+from applicator_control.fleet_hint import FleetHint, HintBook, HintConfig, HintMatch
 from applicator_control.operator_modes import (
     BlastConfig,
     Mode,
@@ -85,6 +90,10 @@ class OperatorStatus:
     blast_remaining_s: float
     last_request_id: int
     rate: RateEntry | None
+    hint: HintMatch | None = None
+    """The nearest usable fleet hint at the last step."""
+    hint_active: bool = False
+    """The spreading (pending or on) is driven by a fleet hint."""
 
 
 @dataclass(frozen=True)
@@ -113,8 +122,10 @@ class ControllerCore:
 
     def __init__(self, law: SpotTreatmentControlLaw, timing: TimingConfig,
                  freshness: Freshness | None = None, use_detector: bool = True,
-                 mode: Mode = Mode.AUTOMATIC, blast: BlastConfig | None = None) -> None:
+                 mode: Mode = Mode.AUTOMATIC, blast: BlastConfig | None = None,
+                 hints: HintConfig | None = None) -> None:
         self.law = law
+        self.hints = HintBook(hints or HintConfig())
         self._mode = mode
         self._blast = blast or BlastConfig()
         self._ledger = RequestLedger()
@@ -152,6 +163,14 @@ class ControllerCore:
     def on_speed(self, t: float, speed_mps: float) -> None:
         """A vehicle speed sample; InvalidInputError for NaN, negative or out of order."""
         self._scheduler.add_speed(t, speed_mps)
+
+    def on_fix(self, stamp: float, lat: float, lon: float) -> None:
+        """The truck's GNSS fix (only the fleet hint uses it)."""
+        self.hints.on_fix(stamp, lat, lon)
+
+    def on_hint(self, hint: FleetHint) -> None:
+        """Another truck's low-friction report; ignored while hints are off."""
+        self.hints.add(hint)
 
     # --- state -----------------------------------------------------------------------
     @property
@@ -205,7 +224,8 @@ class ControllerCore:
             mode=self._mode, would_apply=would_apply, command_on=self._command_on,
             reason=reason, blast_remaining_s=max(0.0, self._blast_end - now),
             last_request_id=self._ledger.last_id,
-            rate=decision.rate if would_apply else None)
+            rate=decision.rate if would_apply else None, hint=self._hint,
+            hint_active=self._hint_spot is not None)
 
     # --- the operator ----------------------------------------------------------------
     def set_mode(self, name: str, request_id: int, now: float
@@ -277,13 +297,19 @@ class ControllerCore:
                 now + self._fresh.estimate_s]
         if self._use_detector and dec is not None:
             ends.append(dec.stamp + self._fresh.decision_s)
+        if self._hint_spot is not None:
+            ends.append(self.hints.end_of(self._hint_spot.hint))
         return min(ends)
 
     # --- control ---------------------------------------------------------------------
     def step(self, now: float) -> list[Command]:
         """One control step at `now`: the commands to send, in order."""
         commands = self._check_clock(now)
-        decision = self.law.step(self._inputs(now))
+        self._hint = self.hints.nearest(now)
+        if self._hint_spot is not None and now >= self.hints.end_of(self._hint_spot.hint):
+            commands += self._hint_expired(now)
+        own_low = self._own_low(now)
+        decision = self.law.step(self._inputs(now, own_low))
         self._decision = decision
         if decision.apply:
             self._rate = decision.rate
@@ -291,6 +317,10 @@ class ControllerCore:
             return commands + (self._end_blast(now) if now >= self._blast_end else [])
         if self._mode is not Mode.AUTOMATIC:
             return commands
+        if own_low:
+            self._hint_spot = None  # the own wheel finds it too: its inputs bound the ON
+        elif self._hint is not None and decision.apply and not decision.alert:
+            self._hint_spot = self._hint
         if decision.alert:
             commands += self._fault_off(now, decision)
         elif decision.apply != self._wheel_on:
@@ -302,7 +332,32 @@ class ControllerCore:
                 self.late_edges += 1
             commands.append(self._command(edge.on, edge.effect_time, now, edge.late,
                                           edge.missed_m + edge.overrun_m))
+        if self._hint_spot is not None:
+            if not (self._command_on or self._wheel_on or self._scheduler.pending):
+                self._hint_spot = None  # the hinted spot is behind the spreader
+            elif self._command_on:
+                self._reason = f'spot treatment: {self._hint_spot.describe(now)}'
         return commands
+
+    def _own_low(self, now: float) -> bool:
+        """This truck's own inputs say low friction (the detector's fresh LOW, or μ below
+        the law's threshold without the detector)."""
+        if self._use_detector:
+            low, problem = self._detector_decision(now)
+            return low and not problem
+        est = self._estimate
+        return est is not None and est.valid and now - est.t <= self._fresh.estimate_s \
+            and est.mu < self.law.config.mu_on
+
+    def _hint_expired(self, now: float) -> list[Command]:
+        """The hint that drives the spreading is too old or the fix went stale: OFF at
+        once (the law restarts, so its minimum on-time does not switch it on again)."""
+        spot = self._hint_spot
+        why = 'fix stale' if self.hints.fix_expiry() <= now else \
+            f'older than {self.hints.config.max_age_s:g} s'
+        self.law.reset()
+        return self._stop(now, f'stop: fleet hint from truck {spot.hint.truck} ended ({why})',
+                          late=False)
 
     def heartbeat(self, now: float) -> list[Command]:
         """The current command with its lease renewed from the current inputs; an ON
@@ -312,11 +367,15 @@ class ControllerCore:
             if now >= self._blast_end:
                 return self._end_blast(now)
             return [self._command(True, now, now, False, 0.0)]
+        if self._hint_spot is not None and now >= self.hints.end_of(self._hint_spot.hint):
+            return self._hint_expired(now)
         if self._command_on and self.lease_end(now) <= now:
             return self._stop(now, 'stop: lease expired: an input went stale', late=False)
         return [self._command(self._command_on, now, now, False, 0.0)]
 
-    def _inputs(self, now: float) -> ControlInputs:
+    def _inputs(self, now: float, own_low: bool) -> ControlInputs:
+        """The law's inputs; a usable fleet hint makes friction low at the wheel, never
+        valid (a missing or stale input stays a fault)."""
         est, temp = self._estimate, self._temperature
         mu, mu_valid, detail = math.nan, False, 'no friction estimate'
         if est is not None:
@@ -330,6 +389,8 @@ class ControllerCore:
             low_friction, problem = self._detector_decision(now)
             if problem and mu_valid:
                 mu_valid, detail = False, problem
+        if self._hint is not None and not own_low:
+            low_friction = True
         pavement, temp_age = (None, math.inf) if temp is None else \
             (temp.celsius, now - temp.stamp)
         return ControlInputs(t=now, mu=mu, mu_valid=mu_valid, pavement_temp_c=pavement,
@@ -363,6 +424,7 @@ class ControllerCore:
         self.last_jump = f'{what}: applicator stopped, control restarted'
         self.law.reset()
         self._estimate = self._temperature = self._decision_in = None  # the old time line
+        self.hints.clear()
         self._restart_control()
         self._reason = f'stop: {self.last_jump}'
         return [self._command(False, now, now, True, 0.0)]
@@ -374,6 +436,8 @@ class ControllerCore:
         self._last_edge_time = -math.inf
         self._rate: RateEntry | None = None
         self._decision: ControlDecision | None = None
+        self._hint: HintMatch | None = None
+        self._hint_spot: HintMatch | None = None
         self._reason = 'start-up: off'
 
     def _fault_off(self, now: float, decision: ControlDecision) -> list[Command]:
@@ -387,6 +451,7 @@ class ControllerCore:
         self._scheduler.cancel_pending()
         self._wheel_on = self._command_on = False
         self._last_edge_time = -math.inf
+        self._hint_spot = None
         self._reason = reason
         return [self._command(False, now, now, late, 0.0)]
 
@@ -395,7 +460,9 @@ class ControllerCore:
         wheel_time = now
         dec = self._decision_in
         caused_by_friction = decision.reason in (Reason.APPLY, Reason.FRICTION_OK)
-        if caused_by_friction and dec is not None \
+        if self._hint_spot is not None:  # the hinted spot's edge: where the fix was
+            wheel_time = min(now, self._hint_spot.fix_stamp)
+        elif caused_by_friction and dec is not None \
                 and (dec.decision is FrictionDecision.LOW) == decision.apply:
             wheel_time = min(now, dec.change_time)
         wheel_time = max(wheel_time, self._last_edge_time)  # edges stay in road order
