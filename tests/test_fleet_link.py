@@ -11,7 +11,7 @@ from sensor_msgs.msg import NavSatFix, NavSatStatus
 
 from applicator_control.fleet.district import District, free_tcp_endpoint
 from applicator_control.fleet.segment_store import SqliteStore
-from applicator_control.fleet_link_node import HINT_QOS
+from applicator_control.qos import HINT_QOS
 from applicator_control.treatment_logger_node import SEGMENT_QOS
 from friction_msgs.msg import TreatmentSegment
 

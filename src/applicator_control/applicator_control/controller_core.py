@@ -327,7 +327,8 @@ class ControllerCore:
             commands += self._submit_edge(decision, now)
         for edge in self._scheduler.poll(now):
             self._command_on = edge.on
-            self._reason = _edge_reason(edge.on, decision)
+            self._reason = f'spot treatment: {self._hint_spot.describe(now)}' \
+                if edge.on and self._hint_spot is not None else _edge_reason(edge.on, decision)
             if edge.late:
                 self.late_edges += 1
             commands.append(self._command(edge.on, edge.effect_time, now, edge.late,

@@ -13,10 +13,15 @@ The operator chooses the mode (`~/set_mode`, or the `mode` parameter): `automati
 `manual_blast_s` whatever the friction. The mode is kept in `mode_state_file` (when set)
 and read back at start-up; `applicator/controller_status` (latched) and a third status
 on /diagnostics show the mode, what the law would do and every request.
+
+Off by default (`fleet_hint_max_age_s` 0), another truck's low-friction report on
+`fleet/low_friction_ahead` (from `fleet_link_node`) counts as low friction where the
+truck's `gnss/fix` is within `fleet_hint_distance_m` of it; see `fleet_hint`.
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 import time
 
@@ -32,7 +37,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
-from sensor_msgs.msg import Temperature
+from sensor_msgs.msg import NavSatFix, NavSatStatus, Temperature
 from std_srvs.srv import Trigger
 
 from applicator_control.application_timing import TimingConfig
@@ -49,6 +54,7 @@ from applicator_control.errors import (
     InvalidInputError,
     UnknownNameError,
 )
+from applicator_control.fleet_hint import FleetHint, HintConfig
 from applicator_control.mode_store import load_mode, save_mode
 from applicator_control.operator_modes import (
     MAX_BLAST_S,
@@ -57,12 +63,19 @@ from applicator_control.operator_modes import (
     RequestResult,
     parse_mode,
 )
-from applicator_control.qos import COMMAND_QOS, DECISION_QOS, ESTIMATE_QOS, STATE_QOS
+from applicator_control.qos import (
+    COMMAND_QOS,
+    DECISION_QOS,
+    ESTIMATE_QOS,
+    HINT_QOS,
+    STATE_QOS,
+)
 from friction_msgs.msg import (
     ApplicationCommand,
     ApplicatorState,
     ControllerStatus,
     FrictionEstimate,
+    TreatmentSegment,
     WheelSamples,
 )
 from friction_msgs.msg import FrictionDecision as FrictionDecisionMsg
@@ -99,6 +112,12 @@ TIMING_PARAMETERS = {
     'heartbeat_period_s': (0.2, 's between repeats of the current command (at most a '
                            'quarter of the relay watchdog)', (0.02, 0.25)),
     'manual_blast_s': (5.0, 's a manual blast spreads for, per press', (0.5, MAX_BLAST_S)),
+    'fleet_hint_max_age_s': (0.0, 's; another truck\'s low-friction report this recent may '
+                             'drive spreading; 0: fleet hints off', (0.0, 7200.0)),
+    'fleet_hint_distance_m': (15.0, 'm from the truck\'s fix to a reported spot within '
+                              'which it counts as low friction at the wheel', (1.0, 100.0)),
+    'fleet_hint_fix_timeout_s': (2.0, 's; an older GNSS fix ends any hint-driven spreading',
+                                 (0.1, 10.0)),
 }
 """Safety timing and geometry: bounded, set at start-up only."""
 
@@ -143,7 +162,10 @@ class ControllerNode(Node):
                       decision_s=p('decision_timeout_s').value, stall_s=p('stall_s').value),
             use_detector=p('use_detector_decision').value, mode=mode,
             blast=BlastConfig(duration_s=p('manual_blast_s').value,
-                              lease_s=p('estimate_timeout_s').value))
+                              lease_s=p('estimate_timeout_s').value),
+            hints=HintConfig(max_age_s=p('fleet_hint_max_age_s').value,
+                             distance_m=p('fleet_hint_distance_m').value,
+                             fix_timeout_s=p('fleet_hint_fix_timeout_s').value))
         self._syncing_mode = False  # the node itself sets `mode` after a service request
         self._status_key: tuple | None = None
         if mode.value != p('mode').value:
@@ -173,6 +195,15 @@ class ControllerNode(Node):
                                  qos_profile_sensor_data)
         self.create_subscription(ApplicatorState, 'applicator/state', self._on_relay_state,
                                  STATE_QOS)
+        self._rejected_hints = 0
+        if self._core.hints.config.enabled:
+            self.create_subscription(TreatmentSegment, 'fleet/low_friction_ahead',
+                                     self._on_hint, HINT_QOS)
+            self.create_subscription(NavSatFix, 'gnss/fix', self._on_fix,
+                                     qos_profile_sensor_data)
+            self.get_logger().info(
+                f'fleet hints on: reports up to {p("fleet_hint_max_age_s").value:g} s old, '
+                f'within {p("fleet_hint_distance_m").value:g} m')
         self.create_timer(p('control_period_s').value, self._control)
         self.create_timer(p('heartbeat_period_s').value, self._heartbeat)
         self.create_timer(1.0, self._report)
@@ -307,7 +338,12 @@ class ControllerNode(Node):
             blast_remaining_s=status.blast_remaining_s,
             last_request_id=status.last_request_id,
             blast_presses=self._core.counts.blast_presses,
-            rate_lb_per_lane_mile=status.rate.default_lb_per_lane_mile if status.rate else 0.0)
+            rate_lb_per_lane_mile=status.rate.default_lb_per_lane_mile if status.rate else 0.0,
+            fleet_hint_active=status.hint_active)
+        if status.hint is not None:
+            msg.fleet_hint_truck = status.hint.hint.truck
+            msg.fleet_hint_age_s = status.hint.age_s
+            msg.fleet_hint_distance_m = status.hint.distance_m
         msg.header.stamp = self.get_clock().now().to_msg()
         self._status_key = (status.mode, status.would_apply, status.command_on, status.reason)
         self._status_pub.publish(msg)
@@ -338,6 +374,26 @@ class ControllerNode(Node):
         except InvalidInputError as error:  # NaN speed, time going backwards: skip it
             self._rejected_speeds += 1
             self.get_logger().warning(f'speed sample skipped: {error}',
+                                      throttle_duration_sec=5.0)
+
+    def _on_fix(self, msg: NavSatFix) -> None:
+        if msg.status.status >= NavSatStatus.STATUS_FIX:
+            self._core.on_fix(_seconds(msg.header.stamp), msg.latitude, msg.longitude)
+
+    def _on_hint(self, msg: TreatmentSegment) -> None:
+        """A report's end (epoch) is placed on this node's clock by its age now."""
+        age = max(0.0, time.time() - _seconds(msg.end_time))
+        mu = msg.mu_min if math.isfinite(msg.mu_min) else msg.mu_mean
+        truck = msg.shift.split('/', 1)[0]
+        try:
+            if not mu < self._core.law.config.mu_on:
+                raise InvalidInputError(f'friction {mu} is not low')
+            self._core.on_hint(FleetHint(truck, self._now() - age,
+                                         tuple(zip(msg.latitude, msg.longitude, strict=True)),
+                                         mu))
+        except (InvalidInputError, ValueError) as error:
+            self._rejected_hints += 1
+            self.get_logger().warning(f'fleet hint from {truck!r} not used: {error}',
                                       throttle_duration_sec=5.0)
 
     def _on_relay_state(self, msg: ApplicatorState) -> None:
@@ -414,6 +470,7 @@ class ControllerNode(Node):
             'low_friction': decision.low_friction, 'pending_edges': scheduler.pending,
             'late_edges': core.late_edges, 'rejected_speed_samples': self._rejected_speeds,
             'clock_jumps': core.clock_jumps,
+            'fleet_hints': len(core.hints), 'rejected_fleet_hints': self._rejected_hints,
             'lease_left_s': f'{max(0.0, core.command_lease(self._now()) - self._now()):.3f}'
             if core.command_on else '',
             'missed_length_m': f'{scheduler.cumulative_missed_m:.2f}',

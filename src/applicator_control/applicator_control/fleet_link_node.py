@@ -17,7 +17,7 @@ import time
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
 from sensor_msgs.msg import NavSatFix, NavSatStatus
 
@@ -32,13 +32,11 @@ from applicator_control.fleet.zenoh_config import (
     read_credentials,
     zenoh_config,
 )
+from applicator_control.qos import HINT_QOS
 from applicator_control.treatment_logger_node import SEGMENT_QOS
 from friction_msgs.msg import TreatmentSegment
 from snowplow_runtime.diagnostics import OK, WARN, DiagnosticsPublisher
 from snowplow_runtime.node_main import run_node
-
-HINT_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-"""fleet/low_friction_ahead: each hinted segment of another truck."""
 
 HINT_PARAMETERS = {
     'hint_radius_m': (500.0, 'm around the fix asked of the map', (10.0, 50000.0)),

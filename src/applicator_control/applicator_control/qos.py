@@ -19,3 +19,6 @@ ESTIMATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 DECISION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 """friction/decision as the change detector offers it: the newest decision, latched."""
+
+HINT_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+"""fleet/low_friction_ahead: each hinted segment of another truck, once."""

@@ -129,7 +129,7 @@ def test_a_hinted_spot_is_treated_where_it_is_timed_by_l_over_v_and_shown():
     drive.until(SPOT_M[0])
     assert drive.on
     said = r'^spot treatment: fleet hint from truck T7, age (79|80) s, [0-9]+ m$'
-    assert re.match(said, drive.commands[-1][2].reason)
+    assert re.match(said, drive.ons()[0][2].reason) and re.match(said, drive.ons()[-1][2].reason)
     status = drive.core.status(drive.t)
     assert status.hint_active and status.command_on and re.match(said, status.reason)
     drive.until(260.0)
