@@ -6,6 +6,9 @@ from __future__ import annotations
 
 import json
 import math
+import re
+import sqlite3
+import subprocess
 import time
 
 import pytest
@@ -13,6 +16,7 @@ import zenoh
 
 from applicator_control.fleet.district import District, free_tcp_endpoint
 from applicator_control.fleet.fleet_map_service import main as map_service_main
+from applicator_control.fleet.friction_map import current_map
 from applicator_control.fleet.map_service import query_near
 from applicator_control.fleet.segment_codec import encode
 from applicator_control.fleet.segment_store import PostgisStore, SqliteStore, StoreError
@@ -133,6 +137,36 @@ def test_export_writes_geojson_and_png(tmp_path, capsys):
                c['properties']['age_s'] > 0 for c in cells)
     assert (tmp_path / 'map.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     assert '60 segments' in capsys.readouterr().out
+
+
+def test_export_writes_a_geopackage_that_gdal_reads(tmp_path):
+    """The district map as a GeoPackage: ogrinfo (GDAL) opens both layers with the
+    feature counts of the map, and a second export replaces the file."""
+    db = tmp_path / 'district.sqlite'
+    store = SqliteStore(db)
+    now = 1.7e9
+    for seq in range(1, 21):
+        store.add(fleet_segment('plow-7', seq, now - 60 + seq, 0.2 + seq / 50))
+    segments = store.segments(now - 3600.0)
+    store.close()
+    cells = current_map(segments, now)
+    gpkg = tmp_path / 'map.gpkg'
+    for _ in range(2):
+        assert map_service_main(['export', '--database', str(db), '--gpkg', str(gpkg),
+                                 '--now', str(now), '--max-age', '3600']) == 0
+    info = subprocess.run(['ogrinfo', '-ro', '-so', '-al', str(gpkg)], capture_output=True,
+                          text=True, check=True).stdout
+    layers = dict(re.findall(r'Layer name: (\w+)\n.*?Feature Count: (\d+)', info, re.S))
+    assert layers == {'fleet_segments': '20', 'friction_cells': str(len(cells))}, info
+    assert 'Geometry: Line String' in info and 'Geometry: Point' in info
+    assert 'EPSG' in info and '4326' in info
+    one = subprocess.run(['ogrinfo', '-ro', str(gpkg), 'fleet_segments', '-where', 'seq = 5'],
+                         capture_output=True, text=True, check=True).stdout
+    assert 'truck (String) = plow-7' in one and 'mu_mean (Real) = 0.3' in one, one
+    assert 'LINESTRING (' in one
+    with sqlite3.connect(gpkg) as check:
+        assert check.execute('PRAGMA application_id').fetchone()[0] == 0x47504B47
+        assert check.execute('SELECT sum(reports) FROM friction_cells').fetchone()[0] == 20
 
 
 def test_unreachable_database_is_one_clear_error(capsys):

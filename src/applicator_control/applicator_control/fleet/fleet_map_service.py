@@ -2,7 +2,8 @@
 
   fleet_map_service serve --database fleet.sqlite --listen tcp/127.0.0.1:7447 \
       --credentials trucks.txt            # run the router and the service until SIGINT
-  fleet_map_service export --database fleet.sqlite --geojson map.geojson --png map.png
+  fleet_map_service export --database fleet.sqlite --geojson map.geojson --png map.png \
+      --gpkg map.gpkg
 
 `--database` is a SQLite file or a `postgresql://` URL (PostGIS). With `--connect` the
 service joins an agency's router instead of running one.
@@ -21,7 +22,7 @@ import zenoh
 
 from applicator_control.fleet.district import District
 from applicator_control.fleet.friction_map import current_map
-from applicator_control.fleet.map_export import write_geojson, write_png
+from applicator_control.fleet.map_export import write_geojson, write_geopackage, write_png
 from applicator_control.fleet.segment_codec import FleetFormatError
 from applicator_control.fleet.segment_store import StoreError, open_store
 from applicator_control.fleet.zenoh_config import (
@@ -66,11 +67,13 @@ def _export(args: argparse.Namespace) -> int:
     cells = current_map(segments, now, cell_m=args.cell, max_age_s=args.max_age)
     if args.geojson:
         write_geojson(args.geojson, segments, cells, now)
+    if args.gpkg:
+        write_geopackage(args.gpkg, segments, cells, now)
     if args.png:
         write_png(args.png, cells, f'{len(cells)} cells from {len(segments)} segments of '
                   f'{len({s.truck for s in segments})} trucks')
-    print(f'{len(segments)} segments, {len(cells)} map cells'
-          + (f', {args.geojson}' if args.geojson else '') + (f', {args.png}' if args.png else ''))
+    written = [str(p) for p in (args.geojson, args.gpkg, args.png) if p]
+    print(', '.join([f'{len(segments)} segments, {len(cells)} map cells', *written]))
     return 0
 
 
@@ -94,6 +97,7 @@ def main(argv: list[str] | None = None) -> int:
     export.add_argument('--database', required=True)
     export.add_argument('--geojson', type=Path)
     export.add_argument('--png', type=Path)
+    export.add_argument('--gpkg', type=Path, help='GeoPackage: fleet_segments, friction_cells')
     export.add_argument('--max-age', type=float, default=6 * 3600.0, help='s')
     export.add_argument('--cell', type=float, default=25.0, help='m, map cell size')
     export.add_argument('--now', type=float, help='s since the epoch (default: now)')

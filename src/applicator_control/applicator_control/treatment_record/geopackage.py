@@ -56,7 +56,7 @@ COLUMNS = {
     **{name: ('BOOLEAN', f'quality flag {name}') for name in FLAG_COLUMNS.values()},
 }
 
-_SCHEMA = f"""
+GPKG_SCHEMA = f"""
 CREATE TABLE gpkg_spatial_ref_sys (
   srs_name TEXT NOT NULL, srs_id INTEGER NOT NULL PRIMARY KEY, organization TEXT NOT NULL,
   organization_coordsys_id INTEGER NOT NULL, definition TEXT NOT NULL, description TEXT);
@@ -76,6 +76,10 @@ INSERT INTO gpkg_spatial_ref_sys VALUES
   ('Undefined cartesian SRS', -1, 'NONE', -1, 'undefined', 'undefined cartesian coordinate reference system'),
   ('Undefined geographic SRS', 0, 'NONE', 0, 'undefined', 'undefined geographic coordinate reference system'),
   ('WGS 84 geodetic', {WGS84}, 'EPSG', {WGS84}, 'GEOGCS["WGS 84",DATUM["WGS_1984",SPHEROID["WGS 84",6378137,298.257223563,AUTHORITY["EPSG","7030"]],AUTHORITY["EPSG","6326"]],PRIMEM["Greenwich",0,AUTHORITY["EPSG","8901"]],UNIT["degree",0.0174532925199433,AUTHORITY["EPSG","9122"]],AXIS["Latitude",NORTH],AXIS["Longitude",EAST],AUTHORITY["EPSG","4326"]]', 'longitude/latitude coordinates in decimal degrees on the WGS 84 spheroid');
+"""  # noqa: E501 - the WKT of EPSG:4326 as GDAL writes it
+"""The tables every GeoPackage holds, with EPSG:4326."""
+
+_SCHEMA = GPKG_SCHEMA + f"""
 CREATE TABLE {SEGMENTS} (
   fid INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL, geom LINESTRING,
   {', '.join(f'{name} {sql_type}' for name, (sql_type, _) in COLUMNS.items())});
@@ -87,7 +91,7 @@ INSERT INTO gpkg_contents (table_name, data_type, identifier, description, srs_i
    'de-icing treatment record: one row per road segment', {WGS84}),
   ('{RUNS}', 'attributes', '{RUNS}', 'logger starts appending to this shift', NULL);
 INSERT INTO gpkg_geometry_columns VALUES ('{SEGMENTS}', 'geom', 'LINESTRING', {WGS84}, 0, 0);
-"""  # noqa: E501 - the WKT of EPSG:4326 as GDAL writes it
+"""
 
 
 def iso_time(epoch_s: float) -> str:
@@ -99,13 +103,23 @@ def epoch_seconds(iso: str) -> float:
     return datetime.strptime(iso, '%Y-%m-%dT%H:%M:%S.%fZ').replace(tzinfo=UTC).timestamp()
 
 
+def _blob_header(xs: list[float], ys: list[float], srs_id: int) -> bytes:
+    """Little-endian GeoPackage blob header with an xy envelope."""
+    return b'GP' + bytes([0, 0b0000_0011]) + struct.pack(
+        '<i4d', srs_id, min(xs), max(xs), min(ys), max(ys))
+
+
 def encode_linestring(path: tuple[LatLon, ...] | list[LatLon], srs_id: int = WGS84) -> bytes:
     """GeoPackage geometry blob (little-endian, xy envelope) of a WKB LineString."""
     xs, ys = [lon for _, lon in path], [lat for lat, _ in path]
-    header = b'GP' + bytes([0, 0b0000_0011]) + struct.pack(
-        '<i4d', srs_id, min(xs), max(xs), min(ys), max(ys))
     points = b''.join(struct.pack('<2d', x, y) for x, y in zip(xs, ys, strict=True))
-    return header + struct.pack('<BII', 1, 2, len(path)) + points
+    return _blob_header(xs, ys, srs_id) + struct.pack('<BII', 1, 2, len(path)) + points
+
+
+def encode_point(point: LatLon, srs_id: int = WGS84) -> bytes:
+    """GeoPackage geometry blob of a WKB Point."""
+    lat, lon = point
+    return _blob_header([lon], [lat], srs_id) + struct.pack('<BI2d', 1, 1, lon, lat)
 
 
 _ENVELOPE_BYTES = {0: 0, 1: 32, 2: 48, 3: 48, 4: 64}
