@@ -2,7 +2,8 @@
 
 The friction estimate, the change detector's decision, RoadWatch's temperatures and the
 wheel's speed, all stamped now, every `period_s` on a thread of its own; a test changes
-the road (`mu`, `low`, `pavement_c`) while it runs, or silences one input.
+the road (`mu`, `low`, `pavement_c`) while it runs, or silences one input. A GNSS fix
+is published too while `fix` holds a (latitude, longitude).
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ from __future__ import annotations
 import threading
 
 from rclpy.qos import qos_profile_sensor_data
-from sensor_msgs.msg import Temperature
+from sensor_msgs.msg import NavSatFix, NavSatStatus, Temperature
 from std_msgs.msg import Header
 
 from applicator_control.qos import DECISION_QOS, ESTIMATE_QOS
@@ -29,6 +30,7 @@ class RoadFeed:
     def __init__(self, probe: TopicProbe, period_s: float = 0.05) -> None:
         self.mu, self.low, self.pavement_c, self.air_c = ICE_MU, True, COLD_C, -8.0
         self.speed_mps = SPEED_MPS
+        self.fix: tuple[float, float] | None = None
         self.silent: set[str] = set()
         """Inputs not published: 'estimate', 'decision', 'temperature'."""
         self._probe, self._period = probe, period_s
@@ -41,6 +43,7 @@ class RoadFeed:
                                    qos_profile_sensor_data),
             'samples': probe.publisher('/friction_wheel/samples', WheelSamples,
                                        qos_profile_sensor_data),
+            'fix': probe.publisher('/gnss/fix', NavSatFix, qos_profile_sensor_data),
         }
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
@@ -79,6 +82,11 @@ class RoadFeed:
                 for which, celsius in (('pavement', self.pavement_c), ('air', self.air_c)):
                     self._pubs[which].publish(Temperature(header=Header(stamp=stamp),
                                                           temperature=celsius))
+            if self.fix is not None:
+                fix = NavSatFix(header=Header(stamp=stamp), latitude=self.fix[0],
+                                longitude=self.fix[1])
+                fix.status.status = NavSatStatus.STATUS_FIX
+                self._pubs['fix'].publish(fix)
             self.published += 1
 
     def __enter__(self) -> RoadFeed:

@@ -2,13 +2,16 @@
 
 The installed relay, controller and cab_display_node, fed a cold icy road from the test:
 the page shows what was published, its buttons reach the controller and change what the
-relay does, a manual blast ends by itself, and stale data and a lost connection are shown.
+relay does, a manual blast ends by itself, another truck's report near the truck is
+shown and treated, and stale data and a lost connection are shown.
 The first test saves the page as docs/figures/cab_display.png.
 """
 
 from __future__ import annotations
 
+import re
 import socket
+import time
 
 import pytest
 from selenium.common.exceptions import TimeoutException
@@ -16,10 +19,12 @@ from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import WebDriverWait
 from sensor_msgs.msg import JointState
 
-from applicator_control.qos import STATE_QOS
-from friction_msgs.msg import ApplicatorState
+from applicator_control.fleet_link_node import hint_message
+from applicator_control.qos import HINT_QOS, STATE_QOS
+from friction_msgs.msg import ApplicatorState, TreatmentSegment
 
 from cab_browser import chromium, free_port
+from fleet_helpers import fleet_segment
 from node_processes import INSTALL, WORKSPACE, finish, interrupt, start
 from road_feed import RoadFeed
 from topic_probe import TopicProbe
@@ -69,7 +74,7 @@ def cab(tmp_path_factory):
                   '-p', 'state_period_s:=0.05'),
             start('applicator_control', 'controller_node', '--ros-args',
                   '-p', 'mode:=automatic', '-p', f'mode_state_file:={state_file}',
-                  '-p', f'manual_blast_s:={BLAST_S}'),
+                  '-p', f'manual_blast_s:={BLAST_S}', '-p', 'fleet_hint_max_age_s:=600.0'),
         ]
         display = start('applicator_control', 'cab_display_node', '--ros-args',
                         '--params-file', str(CONFIG), '-p', f'port:={port}')
@@ -141,6 +146,32 @@ def test_a_manual_blast_from_the_page_ends_by_itself(cab):
     assert cab.shows(lambda: not cab.relay_on() and cab.text('applicator') == 'off',
                      BLAST_S + 1.5), 'the blast ends by itself'
     assert cab.text('btn-blast') == 'BLAST'
+
+
+def test_a_fleet_hint_near_the_truck_is_shown_and_treated(cab):
+    """Another truck's low-friction report 30 s old where the truck is, on a road its
+    own wheel finds dry: the page names the truck, the age and the distance, and says it
+    is treating; with the fix gone the hint and the spreading end."""
+    cab.press('btn-automatic')
+    assert cab.shows(lambda: cab.text('mode') == 'AUTOMATIC')
+    cab.road.mu, cab.road.low = 0.9, False
+    assert cab.shows(lambda: not cab.relay_on() and cab.text('hint') == 'no fleet hint')
+    report = fleet_segment('plow-9', 1, time.time() - 30.0, mu=0.2)
+    hints = cab.probe.publisher('/fleet/low_friction_ahead', TreatmentSegment, HINT_QOS)
+    cab.road.fix = report.latitude[2], report.longitude[2]
+    try:
+        assert cab.probe.wait_for(lambda: hints.get_subscription_count() > 0, 10)
+        hints.publish(hint_message(report))
+        said = re.compile(r'^TREATING FLEET HINT: plow-9 found low friction (\d+) s ago, '
+                          r'0 m from here$')
+        assert cab.shows(lambda: said.match(cab.text('hint')) and cab.relay_on()), \
+            cab.text('hint')
+        assert 30 <= int(said.match(cab.text('hint'))[1]) < 60
+        assert 'active' in cab.classes('hint')
+        assert cab.text('advice').startswith('spot treatment: fleet hint from truck plow-9')
+    finally:
+        cab.road.fix = None
+    assert cab.shows(lambda: cab.text('hint') == 'no fleet hint' and not cab.relay_on(), 5)
 
 
 def test_stale_data_is_shown(cab):

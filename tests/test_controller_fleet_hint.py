@@ -5,10 +5,7 @@ the hint, and the spreading ends at once when the fix stops coming."""
 from __future__ import annotations
 
 import re
-import threading
 import time
-
-from sensor_msgs.msg import NavSatFix, NavSatStatus
 
 from applicator_control.fleet_link_node import hint_message
 from applicator_control.qos import COMMAND_QOS, HINT_QOS, STATE_QOS
@@ -28,28 +25,14 @@ def test_a_fleet_hint_spreads_at_the_reported_spot_and_ends_with_the_fix():
         probe.record('/applicator/command', ApplicationCommand, COMMAND_QOS)
         probe.record('/applicator/controller_status', ControllerStatus, STATE_QOS)
         hint_pub = probe.publisher('/fleet/low_friction_ahead', TreatmentSegment, HINT_QOS)
-        fix_pub = probe.publisher('/gnss/fix', NavSatFix, 10)
-        fixing = threading.Event()
-        fixing.set()
-        done = threading.Event()
-
-        def send_fixes() -> None:  # 10 Hz on the reported spot
-            while not done.wait(0.1):
-                if fixing.is_set():
-                    fix = NavSatFix(latitude=report.latitude[2],
-                                    longitude=report.longitude[2])
-                    fix.header.stamp = probe.node.get_clock().now().to_msg()
-                    fix.status.status = NavSatStatus.STATUS_FIX
-                    fix_pub.publish(fix)
         control = start('applicator_control', 'controller_node', '--ros-args',
                         '-p', 'fleet_hint_max_age_s:=600.0',
                         '-p', f'fleet_hint_fix_timeout_s:={FIX_TIMEOUT_S}')
-        fixes = threading.Thread(target=send_fixes, daemon=True)
-        fixes.start()
         try:
             with RoadFeed(probe) as road:
                 road.mu, road.low = 0.9, False  # the own wheel: dry
-                assert road.wait_for_subscribers(('estimate', 'decision', 'pavement'))
+                road.fix = report.latitude[2], report.longitude[2]  # on the reported spot
+                assert road.wait_for_subscribers(('estimate', 'decision', 'pavement', 'fix'))
                 assert probe.wait_for(lambda: hint_pub.get_subscription_count() > 0, 20)
                 hint_pub.publish(hint_message(report))
 
@@ -67,7 +50,7 @@ def test_a_fleet_hint_spreads_at_the_reported_spot_and_ends_with_the_fix():
                 assert 25.0 < status.fleet_hint_age_s < 60.0
                 assert status.fleet_hint_distance_m < 1.0
 
-                fixing.clear()
+                road.fix = None
                 stopped = time.monotonic()
                 assert probe.wait_for(lambda: not hint_on(), FIX_TIMEOUT_S + 3.0)
                 assert time.monotonic() - stopped >= FIX_TIMEOUT_S - 0.3
@@ -75,7 +58,6 @@ def test_a_fleet_hint_spreads_at_the_reported_spot_and_ends_with_the_fix():
                 assert 'fleet hint from truck plow-9 ended (fix stale)' in off.reason, \
                     off.reason
         finally:
-            done.set()
             code, output = interrupt(control)
     assert code == 0, output
     assert 'fleet hints on' in output

@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import pytest
 
-from applicator_control.cab_display.view_model import CabViewModel, DisplayConfig
+from applicator_control.cab_display.view_model import (
+    CabViewModel,
+    DisplayConfig,
+    FleetHintView,
+)
 
 
 def drive(model: CabViewModel, seconds: float, mu: float, speed_mps: float = 10.0,
@@ -72,3 +76,15 @@ def test_the_spot_length_counts_from_the_applicator_going_on():
     assert model.snapshot(t)['spot_m'] is None
     model.on_material(t, {'winter_sand': 12.5})
     assert model.snapshot(t)['material']['totals'] == {'winter_sand': 12.5}
+
+
+def test_the_fleet_hint_the_controller_sees_is_in_the_snapshot():
+    model = CabViewModel()
+    model.on_controller(1.0, 'automatic', False, False, 'start-up: off', 0.0)
+    assert model.snapshot(1.0)['controller']['hint'] is None
+    model.on_controller(2.0, 'automatic', True, True, 'spot treatment: fleet hint', 0.0,
+                        FleetHintView('plow-9', 31.26, 4.04, True))
+    snap = model.snapshot(2.5)['controller']
+    assert snap['hint'] == {'truck': 'plow-9', 'age_s': 31.3, 'distance_m': 4.0,
+                            'active': True}
+    assert not snap['stale']

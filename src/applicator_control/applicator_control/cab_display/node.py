@@ -26,7 +26,7 @@ from sensor_msgs.msg import Temperature
 from std_srvs.srv import Trigger
 
 from applicator_control.cab_display.server import CabServer
-from applicator_control.cab_display.view_model import CabViewModel, DisplayConfig
+from applicator_control.cab_display.view_model import CabViewModel, DisplayConfig, FleetHintView
 from applicator_control.errors import ApplicatorControlError, ConfigurationError
 from applicator_control.qos import DECISION_QOS, ESTIMATE_QOS, STATE_QOS
 from friction_msgs.msg import (
@@ -161,8 +161,11 @@ class CabDisplayNode(Node):
         self._update(self._model.on_applicator, msg.applicator_on, msg.fault, msg.output)
 
     def _on_controller(self, msg: ControllerStatus) -> None:
+        hint = FleetHintView(msg.fleet_hint_truck, msg.fleet_hint_age_s,
+                             msg.fleet_hint_distance_m, msg.fleet_hint_active) \
+            if msg.fleet_hint_truck else None
         self._update(self._model.on_controller, msg.mode, msg.would_apply, msg.command_on,
-                     msg.reason, msg.blast_remaining_s)
+                     msg.reason, msg.blast_remaining_s, hint)
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
         with self._lock:

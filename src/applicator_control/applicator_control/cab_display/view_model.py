@@ -34,6 +34,17 @@ class DisplayConfig:
     trend_step_m: float = 5.0
 
 
+@dataclass(frozen=True)
+class FleetHintView:
+    """Another truck's low-friction report near this one, as the controller sees it."""
+
+    truck: str
+    age_s: float
+    distance_m: float
+    active: bool
+    """The controller's spreading is driven by it."""
+
+
 @dataclass
 class _Value:
     t: float
@@ -83,10 +94,15 @@ class CabViewModel:
                                                 'unknown': output == 2})
 
     def on_controller(self, t: float, mode: str, would_apply: bool, command_on: bool,
-                      reason: str, blast_remaining_s: float) -> None:
+                      reason: str, blast_remaining_s: float,
+                      hint: FleetHintView | None = None) -> None:
+        """The controller's status; `hint`, the fleet hint it sees near the truck."""
         self._values['controller'] = _Value(t, {
             'mode': mode, 'would_apply': would_apply, 'command_on': command_on,
-            'reason': reason, 'blast_remaining_s': blast_remaining_s})
+            'reason': reason, 'blast_remaining_s': blast_remaining_s,
+            'hint': None if hint is None else {
+                'truck': hint.truck, 'age_s': round(hint.age_s, 1),
+                'distance_m': round(hint.distance_m, 1), 'active': hint.active}})
 
     def on_diagnostic(self, t: float, name: str, level: int, message: str) -> None:
         self._diagnostics[name] = (t, level, message)

@@ -42,6 +42,11 @@ function draw(snap) {
   let advice = c ? c.reason : '—';
   if (c && c.mode === 'advisory' && c.would_apply) advice = 'WOULD TREAT HERE — ' + c.reason;
   text('advice', advice, !c || c.stale);
+  const h = c && c.hint;
+  text('hint', h ? (h.active ? 'TREATING FLEET HINT' : 'fleet hint nearby') + ': ' + h.truck
+                   + ' found low friction ' + fmt(h.age_s, 0) + ' s ago, ' + fmt(h.distance_m, 0)
+                   + ' m from here' : 'no fleet hint', !c || c.stale);
+  $('hint').classList.toggle('active', Boolean(h && h.active && !c.stale));
   for (const b of document.querySelectorAll('[data-mode]')) {
     b.classList.toggle('active', Boolean(c && !c.stale && c.mode === b.dataset.mode));
   }
