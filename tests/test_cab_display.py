@@ -4,7 +4,8 @@ The installed relay, controller and cab_display_node, fed a cold icy road from t
 the page shows what was published, its buttons reach the controller and change what the
 relay does, a manual blast ends by itself, another truck's report near the truck is
 shown and treated, and stale data and a lost connection are shown.
-The first test saves the page as docs/figures/cab_display.png.
+The page is saved as docs/figures/cab_display.png and, with a fleet hint, as
+cab_display_fleet_hint.png.
 """
 
 from __future__ import annotations
@@ -169,6 +170,7 @@ def test_a_fleet_hint_near_the_truck_is_shown_and_treated(cab):
         assert 30 <= int(said.match(cab.text('hint'))[1]) < 60
         assert 'active' in cab.classes('hint')
         assert cab.text('advice').startswith('spot treatment: fleet hint from truck plow-9')
+        assert cab.driver.save_screenshot(str(SCREENSHOT.with_name('cab_display_fleet_hint.png')))
     finally:
         cab.road.fix = None
     assert cab.shows(lambda: cab.text('hint') == 'no fleet hint' and not cab.relay_on(), 5)
