@@ -6,7 +6,7 @@ Starts `fleet_map_service serve` (router on a free 127.0.0.1 port, user/password
 trucks' access-control list, SQLite), three `fleet_link_node`s in the namespaces
 /plow_1../plow_3, and feeds each `treatment/segment` with a drive along the simulated
 route (an icy stretch in the middle). Then writes the district map: district.sqlite,
-district.geojson and district.png in --out-dir.
+district.geojson, district.gpkg and district.png in --out-dir.
 """
 
 from __future__ import annotations
@@ -83,6 +83,7 @@ def main() -> int:
     code = subprocess.call([str(executable('applicator_control', 'fleet_map_service')),
                             'export', '--database', str(database),
                             '--geojson', str(out / 'district.geojson'),
+                            '--gpkg', str(out / 'district.gpkg'),
                             '--png', str(out / 'district.png')])
     return 0 if stored and code == 0 else 1
 

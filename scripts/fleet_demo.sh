@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Three simulated trucks and the district map service on one machine (scripts/fleet_demo.py):
-#   scripts/fleet_demo.sh [--out-dir results/fleet_demo]   writes district.{sqlite,geojson,png}
+#   scripts/fleet_demo.sh [--out-dir results/fleet_demo]   writes district.{sqlite,geojson,gpkg,png}
 set -euo pipefail
 ws="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$ws/scripts/setup.sh"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import sqlite3
 import subprocess
 import sys
 
@@ -22,3 +23,5 @@ def test_fleet_demo_writes_the_district_map(tmp_path):
     trucks = {f['properties']['truck'] for f in features if f['properties']['kind'] == 'segment'}
     assert trucks == {'plow_1', 'plow_2', 'plow_3'}
     assert (tmp_path / 'district.png').stat().st_size > 10_000
+    with sqlite3.connect(tmp_path / 'district.gpkg') as gpkg:
+        assert gpkg.execute('SELECT count(*) FROM fleet_segments').fetchone()[0] == 36
