@@ -470,12 +470,13 @@ class ControllerNode(Node):
             'low_friction': decision.low_friction, 'pending_edges': scheduler.pending,
             'late_edges': core.late_edges, 'rejected_speed_samples': self._rejected_speeds,
             'clock_jumps': core.clock_jumps,
-            'fleet_hints': len(core.hints), 'rejected_fleet_hints': self._rejected_hints,
             'lease_left_s': f'{max(0.0, core.command_lease(self._now()) - self._now()):.3f}'
             if core.command_on else '',
             'missed_length_m': f'{scheduler.cumulative_missed_m:.2f}',
             'overrun_length_m': f'{scheduler.cumulative_overrun_m:.2f}',
         }
+        if core.hints.config.enabled:
+            values.update(fleet_hints=len(core.hints), rejected_fleet_hints=self._rejected_hints)
         self._diagnostics.publish(
             self._diagnostics.status('applicator control law', level, message, 'applicator',
                                      values),

@@ -19,6 +19,9 @@ controller_node:
     control_period_s: 0.01        # s between evaluations of the law and the schedule
     heartbeat_period_s: 0.2       # s between repeats of the current command (relay watchdog)
     manual_blast_s: 5.0           # s one press of ~/manual_blast spreads for (at most 10 s)
+    fleet_hint_max_age_s: 0.0     # s; other trucks' reports this recent may spread (0: off)
+    fleet_hint_distance_m: 15.0   # m from the truck's fix to a reported spot
+    fleet_hint_fix_timeout_s: 2.0 # s; an older fix ends hint-driven spreading at once
     mode: automatic               # automatic | advisory (the law runs, relay stays OFF) | off;
                                   # config/truck.yaml starts the truck in advisory
     mode_state_file: ''           # file keeping the mode across restarts ('' = not kept);
