@@ -265,6 +265,7 @@ class ControllerCore:
         self._scheduler.cancel_pending()
         self._wheel_on = False
         self._last_edge_time = -math.inf
+        self._hint_spot = None  # the blast's own bound replaces the hint's
         self._blast_end = now + self._blast.duration_s
         self._command_on = True
         self._reason = (f'manual blast: {self._blast.duration_s:g} s '

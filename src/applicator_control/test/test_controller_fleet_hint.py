@@ -212,6 +212,20 @@ def test_a_hint_does_not_spread_unless_the_mode_is_automatic(mode):
     assert status.hint is not None and not status.hint_active and status.would_apply
 
 
+@pytest.mark.parametrize('mode', ['advisory', 'off'])
+def test_leaving_automatic_while_a_hint_drives_the_spreader_is_off_at_once(mode):
+    drive = Drive()
+    drive.core.on_hint(spot_hint())
+    drive.until(SPOT_M[0])
+    assert drive.on
+    left = drive.t
+    result, commands = drive.core.set_mode(mode, 1, left)
+    assert result.success and commands and not commands[-1].on
+    drive.commands += [(left, drive.d, c) for c in commands]
+    drive.until(SPOT_M[1])
+    assert not drive.on and not any(c.on for t, _, c in drive.commands if t >= left)
+
+
 def test_a_hint_on_warm_pavement_is_not_treated():
     drive = Drive(pavement_f=20.0)
     drive.core.on_hint(spot_hint())
@@ -229,6 +243,21 @@ def test_the_own_wheel_on_ice_takes_over_the_bound():
     drive.run(3.0)  # past the hint's end at START + 22 s
     assert drive.t > START + 22.0 and drive.on
     assert not drive.core.status(drive.t).hint_active
+
+
+def test_a_manual_blast_over_a_hinted_spot_keeps_its_own_bound():
+    """A blast pressed while a hint drives the spreader is not cut by the hint's end."""
+    drive = Drive()
+    drive.core.on_hint(spot_hint(age_s=HINTS.max_age_s - 20.5))  # ends at START + 20.5 s
+    drive.until(SPOT_M[0])
+    assert drive.on and drive.core.status(drive.t).hint_active
+    pressed = drive.t
+    result, commands = drive.core.manual_blast(pressed)
+    assert result.success and commands[-1].on
+    drive.run(5.5)  # the blast: 5 s
+    during = [c for t, _, c in drive.commands if pressed < t < pressed + 5.0 - STEP_S]
+    assert during and all(c.on for c in during)
+    assert drive.first(False, after=pressed)[0] == pytest.approx(pressed + 5.0, abs=STEP_S)
 
 
 def test_bad_hints_and_settings_are_refused():
