@@ -83,12 +83,20 @@ def distance_to_path_m(point: LatLon, path: tuple[LatLon, ...]) -> float:
 
 
 class HintBook:
-    """The hints received and the truck's newest fix; `nearest` picks the usable one."""
+    """The hints received and the truck's newest fix; `nearest` picks the usable one.
+
+    The distances are worked out when a fix or a hint arrives (a few per second), not at
+    every control step, and only for the hints whose bounding box is near the fix.
+    """
 
     def __init__(self, config: HintConfig) -> None:
         self.config = config
-        self._hints: list[FleetHint] = []
+        self._hints: list[tuple[FleetHint, tuple[float, float, float, float]]] = []
+        """Each hint with its bounding box (lat min, lat max, lon min, lon max)."""
         self._fix: tuple[float, LatLon] | None = None
+        self._near: list[tuple[float, FleetHint]] | None = []
+        """(distance, hint) within `distance_m` of the fix, nearest then newest first;
+        None: to be worked out again."""
 
     def __len__(self) -> int:
         return len(self._hints)
@@ -101,19 +109,26 @@ class HintBook:
         if not hint.path or not math.isfinite(hint.reported_at) or not all(
                 math.isfinite(c) for p in hint.path for c in p):
             raise InvalidInputError(f'fleet hint from {hint.truck!r} has no usable path/time')
-        self._hints.append(hint)
+        lats, lons = [p[0] for p in hint.path], [p[1] for p in hint.path]
+        self._hints.append((hint, (min(lats), max(lats), min(lons), max(lons))))
         if len(self._hints) > self.config.max_hints:  # the oldest reports go first
-            self._hints.sort(key=lambda h: h.reported_at)
+            self._hints.sort(key=lambda entry: entry[0].reported_at)
             del self._hints[:len(self._hints) - self.config.max_hints]
+        self._near = None
 
     def on_fix(self, stamp: float, lat: float, lon: float) -> None:
+        """The truck's newest fix; hints too old by its stamp are dropped."""
         if math.isfinite(lat) and math.isfinite(lon) and math.isfinite(stamp):
             self._fix = (stamp, (lat, lon))
+            self._hints = [entry for entry in self._hints
+                           if stamp - entry[0].reported_at <= self.config.max_age_s]
+            self._near = None
 
     def clear(self) -> None:
         """Forget hints and fix (a new time line)."""
         self._hints.clear()
         self._fix = None
+        self._near = []
 
     def fix_expiry(self) -> float:
         """When the newest fix stops counting; -inf without one."""
@@ -125,19 +140,28 @@ class HintBook:
 
     def nearest(self, now: float) -> HintMatch | None:
         """The nearest hint (of equals, the newest) within `distance_m` of a fresh fix,
-        not older than `max_age_s` (aged-out ones are dropped); None if there is none."""
+        not older than `max_age_s`; None if there is none (or hints are off)."""
         cfg = self.config
-        if not cfg.enabled:
+        if not cfg.enabled or self._fix is None or now > self.fix_expiry():
             return None
-        self._hints = [h for h in self._hints if now - h.reported_at <= cfg.max_age_s]
-        if self._fix is None or now > self.fix_expiry():
-            return None
-        stamp, here = self._fix
-        best: HintMatch | None = None
-        for hint in self._hints:
-            distance = distance_to_path_m(here, hint.path)
-            age = max(0.0, now - hint.reported_at)
-            if distance <= cfg.distance_m and (
-                    best is None or (distance, age) < (best.distance_m, best.age_s)):
-                best = HintMatch(hint, age, distance, stamp)
-        return best
+        for distance, hint in self._near_fix():
+            if now - hint.reported_at <= cfg.max_age_s:
+                return HintMatch(hint, max(0.0, now - hint.reported_at), distance,
+                                 self._fix[0])
+        return None
+
+    def _near_fix(self) -> list[tuple[float, FleetHint]]:
+        if self._near is None:
+            _, (lat, lon) = self._fix
+            reach = self.config.distance_m
+            dlat = 1.01 * math.degrees(reach / EARTH_RADIUS_M)  # the box, with a margin
+            dlon = dlat / max(math.cos(math.radians(lat)), 1e-6)
+            near = []
+            for hint, (lat0, lat1, lon0, lon1) in self._hints:
+                if lat0 - dlat <= lat <= lat1 + dlat and lon0 - dlon <= lon <= lon1 + dlon:
+                    distance = distance_to_path_m((lat, lon), hint.path)
+                    if distance <= reach:
+                        near.append((distance, -hint.reported_at, hint))
+            near.sort(key=lambda entry: entry[:2])
+            self._near = [(distance, hint) for distance, _, hint in near]
+        return self._near
