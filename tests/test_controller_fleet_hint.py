@@ -61,3 +61,24 @@ def test_a_fleet_hint_spreads_at_the_reported_spot_and_ends_with_the_fix():
             code, output = interrupt(control)
     assert code == 0, output
     assert 'fleet hints on' in output
+
+
+def test_with_the_default_parameters_the_controller_does_not_listen_for_hints():
+    with TopicProbe('no_hint_probe') as probe:
+        probe.record('/applicator/controller_status', ControllerStatus, STATE_QOS)
+        hint_pub = probe.publisher('/fleet/low_friction_ahead', TreatmentSegment, HINT_QOS)
+        control = start('applicator_control', 'controller_node')
+        try:
+            assert probe.wait_for(
+                lambda: probe.messages('/applicator/controller_status'), 20)
+            # its readers, created with the one for the relay's state, are known by now
+            assert probe.wait_for(
+                lambda: probe.node.count_subscribers('/applicator/state') == 1, 5)
+            assert hint_pub.get_subscription_count() == 0
+            assert probe.node.count_subscribers('/gnss/fix') == 0
+            status = probe.messages('/applicator/controller_status')[-1]
+            assert status.fleet_hint_truck == '' and not status.fleet_hint_active
+        finally:
+            code, output = interrupt(control)
+    assert code == 0, output
+    assert 'fleet hints on' not in output
