@@ -12,6 +12,7 @@
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>friction_msgs</exec_depend>
   <exec_depend>snowplow_runtime</exec_depend>
   <!-- bag input of the offline command (daq_driver.bag_io; no dependency back) -->

@@ -4,7 +4,8 @@
 A scenario describes one drive: how long (``duration_s``) or how far (``route_length_m``),
 the speed profile, the road surfaces by distance with gradual transitions (skid pad of
 §2.3.2), the road roughness level (§1.3.2), steering manoeuvres (§2.2), acceleration and
-braking (§2.3.1) and bumps. Speeds may be written in mph (``speed_unit: mph``); they are
+braking (§2.3.1), bumps and the truck's yaw and roll response (``truck``,
+``scenario_model.TruckResponse``). Speeds may be written in mph (``speed_unit: mph``); they are
 converted to m/s here, everything after loading is SI.
 
 Example::
@@ -25,6 +26,9 @@ Example::
       - {type: speed_change, at_distance_m: 200, to_speed: 15, rate_mps2: 1.5, hold_s: 5}
     bumps:
       - {at_distance_m: 430, height_m: 0.02, length_m: 0.4}
+    truck:                        # optional, scenario_model.TruckResponse
+      roll_gradient_rad_per_mps2: 0.009   # ~5 deg of body roll per g
+      roll_hz: 1.0
 
 Any event may repeat: ``repeat_every_s`` / ``repeat_every_m`` (same kind as its trigger)
 and optionally ``repeat_count`` (total occurrences; unlimited when omitted), which is how
@@ -53,6 +57,7 @@ from daq_driver.scenario_model import (
     SpeedProfile,
     SurfaceSegment,
     Trigger,
+    TruckResponse,
 )
 from daq_driver.surfaces import SURFACE_FRICTION
 from snowplow_runtime.units import mph_to_mps
@@ -289,6 +294,27 @@ def _bump(ev: _Fields) -> Bump:
     return Bump(start, height, length, every, count)
 
 
+def _truck(fields: _Fields) -> TruckResponse:
+    if not fields.has("truck"):
+        return TruckResponse()
+    truck = _Fields(fields.raw("truck"), "truck")
+    default = TruckResponse()
+    response = TruckResponse(
+        yaw_response_hz=truck.number("yaw_response_hz", default.yaw_response_hz,
+                                     positive=True),
+        yaw_response_damping=truck.number("yaw_response_damping",
+                                          default.yaw_response_damping, positive=True),
+        gyro_noise_std_radps=truck.number("gyro_noise_std_radps",
+                                          default.gyro_noise_std_radps, minimum=0.0),
+        roll_gradient_rad_per_mps2=truck.number(
+            "roll_gradient_rad_per_mps2", default.roll_gradient_rad_per_mps2, minimum=0.0),
+        roll_hz=truck.number("roll_hz", default.roll_hz, positive=True),
+        roll_damping=truck.number("roll_damping", default.roll_damping, positive=True),
+    )
+    truck.finish()
+    return response
+
+
 def parse_scenario(data: Any, *, default_name: str = "scenario") -> Scenario:
     """Validate a scenario mapping (as loaded from YAML) into a :class:`Scenario`."""
     fields = _Fields(data, "")
@@ -333,6 +359,7 @@ def parse_scenario(data: Any, *, default_name: str = "scenario") -> Scenario:
         ev = _Fields(item, f"bumps[{i}]")
         bumps.append(_bump(ev))
         ev.finish()
+    truck = _truck(fields)
     fields.finish()
 
     if route is not None:
@@ -355,6 +382,7 @@ def parse_scenario(data: Any, *, default_name: str = "scenario") -> Scenario:
         speed_changes=tuple(speed_changes),
         curves=tuple(curves),
         bumps=tuple(bumps),
+        truck=truck,
     )
 
 

@@ -1,6 +1,7 @@
 """The scenario of one simulated drive (``scenario`` reads it from YAML): speed profile,
 road surfaces with gradual transitions (the skid pad of report §2.3.2), roughness (§1.3.2),
-steering manoeuvres (§2.2), acceleration and braking (§2.3.1) and bumps. All SI."""
+steering manoeuvres (§2.2), acceleration and braking (§2.3.1), bumps and the truck's yaw
+and roll response. All SI."""
 
 from __future__ import annotations
 
@@ -114,6 +115,27 @@ class Bump:
 
 
 @dataclass(frozen=True)
+class TruckResponse:
+    """The truck body's yaw and roll response to the path (report §2.2).
+
+    The yaw-rate gyro reads the path's yaw rate r = v kappa (the friction wheel's slip
+    follows the same path) through a 2nd-order response of ``yaw_response_hz`` and
+    ``yaw_response_damping``, plus white noise. The body rolls outwards by
+    phi = ``roll_gradient_rad_per_mps2`` * a_y through a 2nd-order roll mode of
+    ``roll_hz`` and ``roll_damping``, and the lateral accelerometer on the wheel arm, tilted
+    with the body, reads g sin(phi) on top of a_y; the gyro does not. A roll gradient of 0
+    (the default) leaves the accelerometer as without this model.
+    """
+
+    yaw_response_hz: float = 8.0
+    yaw_response_damping: float = 0.7
+    gyro_noise_std_radps: float = 0.002
+    roll_gradient_rad_per_mps2: float = 0.0
+    roll_hz: float = 1.0
+    roll_damping: float = 0.3
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A validated scenario, all quantities SI."""
 
@@ -131,6 +153,7 @@ class Scenario:
     speed_changes: tuple[SpeedChange, ...]
     curves: tuple[Curve, ...]
     bumps: tuple[Bump, ...]
+    truck: TruckResponse = TruckResponse()
 
     def with_duration(self, duration_s: float) -> Scenario:
         """Same road and events, run for a fixed time instead of to the route end."""

@@ -5,10 +5,10 @@ the parameters in :class:`WheelParameters`): ISO 8608 road roughness and bumps (
 §2.3.2), the wheel's vertical dynamics on the tyre under the constant-pressure dashpot
 (Fig. 1.4), the normal force with contact loss and the truck body's heave, the lateral
 force at the 5° slip angle (eq. 1.1) with its relaxation and contact recovery, steering
-(§2.2), acceleration and braking (§2.3.1), and the sensors (Fig. 1.8 sign convention,
-``VERTICAL_ACCEL_SIGN``). Every random stream has its own generator and every filter
-carries its state, so consecutive ``next_batch`` calls give exactly the signal of one big
-call, for any split.
+(§2.2) with the truck's yaw rate and body roll (``TruckResponse``), acceleration and
+braking (§2.3.1), and the sensors (Fig. 1.8 sign convention, ``VERTICAL_ACCEL_SIGN``).
+Every random stream has its own generator and every filter carries its state, so
+consecutive ``next_batch`` calls give exactly the signal of one big call, for any split.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from scipy.signal import bilinear, butter, lfilter, lfilter_zi
 from daq_driver.route_features import bump_slope, curve_curvature, surface_mu
 from daq_driver.scenario_model import ROUGHNESS_LEVELS_M3, Scenario
 from daq_driver.vehicle_motion import VehicleMotion
-from snowplow_runtime.units import mph_to_mps
+from snowplow_runtime.units import STANDARD_GRAVITY_MPS2, mph_to_mps
 
 ISO_REFERENCE_WAVENUMBER = 0.1  # n0 of ISO 8608, cycles per metre
 
@@ -80,7 +80,7 @@ class WheelParameters:
 @dataclass(frozen=True)
 class SimBatch:
     """One batch of simulated DAQ channels plus ground truth (``mu_true``, ``position_m``,
-    ``normal_force_n``)."""
+    ``normal_force_n``) and the truck's yaw-rate gyro (rad/s, positive left, REP-103)."""
 
     time_s: np.ndarray
     lateral_force_n: np.ndarray
@@ -90,6 +90,7 @@ class SimBatch:
     mu_true: np.ndarray
     position_m: np.ndarray
     normal_force_n: np.ndarray
+    yaw_rate_radps: np.ndarray
 
     def __len__(self) -> int:
         return len(self.time_s)
@@ -126,6 +127,12 @@ class _Filter:
             self._zi = lfilter_zi(self._b, self._a) * x[0]
         y, self._zi = lfilter(self._b, self._a, x, zi=self._zi)
         return y
+
+
+def _second_order(natural_hz: float, damping: float, fs: float) -> _Filter:
+    """Unit-gain 2nd-order low-pass w^2 / (s^2 + 2 zeta w s + w^2), discretised."""
+    wn = 2.0 * math.pi * natural_hz
+    return _Filter(*bilinear([wn * wn], [1.0, 2.0 * damping * wn, wn * wn], fs))
 
 
 def _unit_variance_band(band_hz: tuple[float, float], fs: float) -> _Filter:
@@ -223,7 +230,8 @@ def _empty_batch() -> SimBatch:
 class WheelSimulator:
     """Deterministic (for a seed) streaming simulation of a scenario at its sample rate."""
 
-    _STREAMS = ("road", "body", "sway", "vibration", "force", "vertical", "lateral", "patch")
+    _STREAMS = ("road", "body", "sway", "vibration", "force", "vertical", "lateral", "patch",
+                "gyro")
 
     def __init__(
         self, scenario: Scenario, seed: int | None = None, params: WheelParameters | None = None
@@ -259,10 +267,12 @@ class WheelSimulator:
         tau = 1.0 / (2.0 * math.pi * p.accel_bandwidth_hz)
         self._accel_sensor = _Filter(*bilinear([1.0], [tau, 1.0], fs))
         self._load_cell = _Filter(*bilinear([1.0], [p.load_cell_lag_s, 1.0], fs), settled=True)
-        wn = 2.0 * math.pi * p.vehicle_response_hz
-        self._vehicle_response = _Filter(
-            *bilinear([wn * wn], [1.0, 2.0 * p.vehicle_response_damping * wn, wn * wn], fs)
-        )
+        self._vehicle_response = _second_order(p.vehicle_response_hz,
+                                               p.vehicle_response_damping, fs)
+        truck = scenario.truck
+        self._yaw_response = _second_order(truck.yaw_response_hz, truck.yaw_response_damping,
+                                           fs)
+        self._roll = _second_order(truck.roll_hz, truck.roll_damping, fs)
         self._road_psd_per_speed = (
             4.0 * math.pi**2 * scenario.roughness_gd_m3 * ISO_REFERENCE_WAVENUMBER**2
         )
@@ -325,22 +335,29 @@ class WheelSimulator:
             sc.normal_force_n + self._normal_force(road_velocity) + body_force, 0.0)
         path_curvature = curve_curvature(x, sc.curves)
         mu = surface_mu(x, sc.surfaces)
-        force = self._lateral_force(
-            i0, v, x, mu, normal_force, path_curvature + lane_accel / np.maximum(
-                v, p.relaxation_speed_floor_mps) ** 2)
+        slip_curvature = path_curvature + lane_accel / np.maximum(
+            v, p.relaxation_speed_floor_mps) ** 2
+        force = self._lateral_force(i0, v, x, mu, normal_force, slip_curvature)
 
         vibration = (p.accel_vibration_std_mps2 * excitation * patches
                      * self._vibration(self._normals("vibration", n)))
         vertical = (self._accel_sensor(VERTICAL_ACCEL_SIGN * wheel_accel) + vibration
                     + p.accel_noise_std_mps2 * self._normals("vertical", n))
+        path_accel = v * v * path_curvature + lane_accel
         lateral = (
-            self._vehicle_response(v * v * path_curvature + lane_accel)
+            self._vehicle_response(path_accel)
             + p.body_sway_std_mps2 * excitation * self._sway(self._normals("sway", n))
             + p.accel_cross_axis * wheel_accel
             + p.accel_noise_std_mps2 * self._normals("lateral", n)
         )
+        truck = sc.truck
+        if truck.roll_gradient_rad_per_mps2 > 0.0:
+            roll = truck.roll_gradient_rad_per_mps2 * self._roll(path_accel)
+            lateral = lateral + STANDARD_GRAVITY_MPS2 * np.sin(roll)
+        yaw_rate = (self._yaw_response(v * slip_curvature)
+                    + truck.gyro_noise_std_radps * self._normals("gyro", n))
         time = np.arange(i0, i0 + n) / fs
-        return SimBatch(time, force, lateral, vertical, v, mu, x, normal_force)
+        return SimBatch(time, force, lateral, vertical, v, mu, x, normal_force, yaw_rate)
 
     def _lateral_force(
         self,

@@ -93,6 +93,12 @@ steering_compensation_node:
     cross_axis_low_hz: 5.0            # [Hz] band of the cross-axis regression: low edge ...
     cross_axis_high_hz: 30.0          # [Hz] ... and high edge
     cross_axis_time_constant_s: 60.0  # [s] forgetting time of the cross-axis regression
+    curvature_source: lateral_accel   # [-] lateral demand: lateral_accel (the accelerometer,
+                                      #     2.2) | yaw_rate (r * v = kappa * v^2 from
+                                      #     sensor_msgs/Imu on vehicle/imu, remappable; body
+                                      #     roll and sway do not reach it; the accelerometer
+                                      #     where r is stale)
+    yaw_rate_max_age_s: 0.1           # [s] a yaw rate older than this at a sample is not used
     update_period_s: 0.02             # [s] lag/scale update period (section 1.4.3 allows)
     gate_force_n: 130.0               # [N] additive: force not good while |correction| >
                                       #     this (strong steering transient; the accelerometer

@@ -18,6 +18,7 @@ from typing import Any
 
 from ament_index_python.packages import get_package_share_directory
 from builtin_interfaces.msg import Time as TimeMsg
+from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterException
@@ -73,14 +74,16 @@ class PipelineStageNode(Node):
 
     def __init__(self, name: str, build_stage: Callable[[PipelineConfig], Any],
                  node_parameters: dict[str, tuple[Any, ParameterDescriptor]] | None = None,
+                 descriptors: dict[str, ParameterDescriptor] | None = None,
                  **kwargs: Any) -> None:
         """`node_parameters`: the node's own read-only parameters, name: (default,
-        descriptor), besides those of NODE_PARAMETERS."""
+        descriptor), besides those of NODE_PARAMETERS; `descriptors`: descriptors of some
+        of the pipeline's parameters (defaults from friction.yaml)."""
         super().__init__(name, **kwargs)
         self._build_stage = build_stage
         self._defaults = section_defaults(name)
         for key, value in self._defaults.items():
-            self.declare_parameter(key, value)
+            self.declare_parameter(key, value, (descriptors or {}).get(key))
         self._node_parameters = (*NODE_PARAMETERS, *(node_parameters or {}))
         try:
             for key, (value, descriptor) in (node_parameters or {}).items():
@@ -151,6 +154,10 @@ class PipelineStageNode(Node):
     def on_stage_restart(self, reason: str) -> None:
         """Called after the stage was rebuilt, for `reason`."""
 
+    def extra_statuses(self) -> list[DiagnosticStatus]:
+        """Further /diagnostics statuses of the node, published with the stage's."""
+        return []
+
     def timed(self, work: Callable[[], Any]) -> Any:
         """Run `work`, adding its duration to the processing-time statistic."""
         start = time.perf_counter()
@@ -166,4 +173,8 @@ class PipelineStageNode(Node):
         values = {**health.values, 'mean_processing_ms_per_batch': f'{per_batch_ms:.3f}'}
         self._diagnostics.publish(self._diagnostics.status(
             'friction pipeline stage', OK if health.ok else WARN, health.message,
-            'friction_wheel', values))
+            'friction_wheel', values), *self.extra_statuses())
+
+    @property
+    def diagnostics(self) -> DiagnosticsPublisher:
+        return self._diagnostics

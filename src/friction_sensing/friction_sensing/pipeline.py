@@ -162,7 +162,9 @@ class SteeringStage:
 
     With ``steering.enabled`` false the force and the flags pass through unchanged.
     Negative lags (``steering.lag_min_s < 0``) delay the compensated force, and its
-    flags with it, by ``output_delay`` samples.
+    flags with it, by ``output_delay`` samples. With ``steering.curvature_source:
+    yaw_rate`` a given yaw rate replaces the accelerometer where it is usable;
+    ``yaw_samples`` of the ``samples`` output so far took their correction from it.
     """
 
     def __init__(self, config: PipelineConfig) -> None:
@@ -174,6 +176,8 @@ class SteeringStage:
         self._delay = (
             DelayLine(self.output_delay, (2,), fill_with_first=True) if self.output_delay else None
         )
+        self.samples = 0
+        self.yaw_samples = 0
 
     def process(
         self,
@@ -182,9 +186,12 @@ class SteeringStage:
         vertical_accel_mps2: np.ndarray,
         speed_mps: np.ndarray,
         flags: np.ndarray | None,
+        yaw_rate_radps: np.ndarray | None = None,
+        yaw_good: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """(compensated force [N], flags | FLAG_UNCOMPENSATED where it is not good); the
-        vertical acceleration feeds ``steering.cross_axis_removal``."""
+        vertical acceleration feeds ``steering.cross_axis_removal``; the yaw rate
+        [rad/s, positive left] is used where finite, `yaw_good` and the speed good."""
         force = as_batch('lateral_force_n', lateral_force_n)
         n = force.shape[0]
         lateral = as_batch('lateral_accel_mps2', lateral_accel_mps2, n)
@@ -197,8 +204,13 @@ class SteeringStage:
         channels_good = (bits & BAD_CHANNEL_FLAGS) == 0
         accel_good = good_samples(lateral, channels_good)
         vertical_good = good_samples(vertical, channels_good)
+        yaw = None
+        if yaw_rate_radps is not None:
+            yaw = as_batch('yaw_rate_radps', yaw_rate_radps, n)
+            yaw_good = good_samples(yaw, yaw_good) & good_samples(speed, channels_good)
         out = self._compensator.process(
-            force, lateral, force_good, accel_good, speed, vertical, vertical_good
+            force, lateral, force_good, accel_good, speed, vertical, vertical_good,
+            yaw, yaw_good,
         )
         if self._delay is not None:
             delayed = self._delay.process(
@@ -207,6 +219,9 @@ class SteeringStage:
             )[0]
             bits = np.rint(delayed[0]).astype(bits.dtype)
             accel_good = delayed[1] > 0.5
+        accel_good = accel_good | out.from_yaw
+        self.yaw_samples += int(np.count_nonzero(out.from_yaw))
+        self.samples += n
         bad = ~(out.good & accel_good)
         flags_out = np.where(bad, bits | FLAG_UNCOMPENSATED, bits).astype(bits.dtype)
         return out.force_n, flags_out
@@ -295,10 +310,13 @@ class FrictionPipeline:
         vertical_accel_mps2: np.ndarray,
         speed_mps: np.ndarray,
         flags: np.ndarray | None = None,
+        yaw_rate_radps: np.ndarray | None = None,
     ) -> PipelineOutput:
-        """Process one batch of equally long per-sample arrays."""
+        """Process one batch of equally long per-sample arrays (the yaw rate [rad/s] is
+        used with ``steering.curvature_source: yaw_rate`` only)."""
         force, bits = self.steering.process(lateral_force_n, lateral_accel_mps2,
-                                            vertical_accel_mps2, speed_mps, flags)
+                                            vertical_accel_mps2, speed_mps, flags,
+                                            yaw_rate_radps)
         estimate = self.estimation.process(force, vertical_accel_mps2, speed_mps, bits)
         detection = self.detection.process(
             estimate.filtered_force_n / self.config.friction.normal_force_n,

@@ -11,7 +11,10 @@ divides instead: F / (1 + k a(t − d) / v²), k regressed from the log of the f
 Manoeuvre gate: where the correction |s · a| (or |k a / v²|) exceeds ``gate_force_n``
 (``gate_relative``), for ``gate_hold_s`` after and below ``gate_below_speed_mps``, the
 samples are returned as not good. Negative lags delay the output by −``lag_min`` samples.
-Why these choices: docs/design/friction_sensing.md.
+The lateral demand is the accelerometer's or, with ``curvature_source: yaw_rate``, r * v
+from the yaw rate where it is usable (``steering_signals``); ``from_yaw`` tells which one
+each output sample's correction was taken from. Why these choices:
+docs/design/friction_sensing.md and docs/design/curvature_compensation.md.
 """
 
 from typing import NamedTuple
@@ -33,6 +36,8 @@ class SteeringOutput(NamedTuple):
     good: np.ndarray
     lag_samples: np.ndarray
     scale: np.ndarray
+    from_yaw: np.ndarray
+    """bool: the correction came from the yaw rate."""
 
 
 class SteeringCompensator:
@@ -50,6 +55,9 @@ class SteeringCompensator:
         self._force_delay = DelayLine(self.output_delay, (3,), fill_with_first=True)
         self._signal_delay = DelayLine(int(self._taps[-1]), fill_with_first=True)
         self._regressor_delay = DelayLine(int(self._taps[-1]), fill_with_first=True)
+        self._source_delay = (
+            DelayLine(int(self._taps[-1])) if config.curvature_source == 'yaw_rate' else None
+        )
         channels = 2 + 3 * len(self._lags)
         update_rate_hz = sample_rate_hz / self._period
         self._short = ExponentialSum(
@@ -75,16 +83,20 @@ class SteeringCompensator:
         speed_mps: np.ndarray | None = None,
         vertical_accel: np.ndarray | None = None,
         vertical_good: np.ndarray | None = None,
+        yaw_rate: np.ndarray | None = None,
+        yaw_good: np.ndarray | None = None,
     ) -> SteeringOutput:
-        """Compensate one batch of lateral force [N] with lateral acceleration [m/s^2];
-        `speed_mps` limits the manoeuvre gate to low speed (module docstring) and is needed
-        by the relative model, `vertical_accel` [m/s^2] by the cross-axis removal."""
+        """Compensate one batch of lateral force [N] with lateral acceleration [m/s^2] or
+        the yaw rate [rad/s]; `speed_mps` limits the manoeuvre gate to low speed (module
+        docstring) and is needed by the relative model and the yaw rate, `vertical_accel`
+        [m/s^2] by the cross-axis removal."""
         force = as_batch('force', force)
         lateral_accel = as_batch('lateral_accel', lateral_accel, force.shape[0])
         n = force.shape[0]
         ok = good_samples(force, force_good)
-        signal, response, regressor = self._signals.process(
-            force, lateral_accel, vertical_accel, speed_mps, ok, accel_good, vertical_good
+        signal, response, regressor, from_yaw = self._signals.process(
+            force, lateral_accel, vertical_accel, speed_mps, ok, accel_good, vertical_good,
+            yaw_rate, yaw_good,
         )
         config = self._config
         relative = config.model == 'relative'
@@ -106,6 +118,12 @@ class SteeringCompensator:
         self._regressor_delay.store(regressor)
         shifted = self._signal_delay.read(signal, self._taps[lag_index])
         self._signal_delay.store(signal)
+        if self._source_delay is None or from_yaw is None:
+            from_yaw = np.zeros(n, dtype=bool)
+        else:
+            source = from_yaw.astype(np.float64)
+            from_yaw = self._source_delay.read(source, self._taps[lag_index]) > 0.5
+            self._source_delay.store(source)
         if relative:
             limit = config.max_relative_correction
             share = np.clip(scale * shifted, -limit, limit)
@@ -117,7 +135,7 @@ class SteeringCompensator:
             gated = self._gate(correction, config.gate_force_n, speed_mps)
         good = (delayed[2] > 0.5) & ~gated
         self._index += n
-        return SteeringOutput(compensated, good, self._lags[lag_index], scale)
+        return SteeringOutput(compensated, good, self._lags[lag_index], scale, from_yaw)
 
     def _gate(
         self, correction: np.ndarray, limit: float, speed_mps: np.ndarray | None

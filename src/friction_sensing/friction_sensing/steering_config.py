@@ -1,5 +1,6 @@
 """Parameters of the steering compensation (report §2.2): the lag search, the scale's
-adaptation, the manoeuvre gate and the optional signal path (``steering_signals``)."""
+adaptation, the manoeuvre gate, the optional signal path (``steering_signals``) and the
+source of the lateral demand (the lateral accelerometer, or the yaw rate r as r * v)."""
 
 from dataclasses import dataclass
 
@@ -49,6 +50,8 @@ class SteeringCompensationConfig:
     cross_axis_low_hz: float = 5.0
     cross_axis_high_hz: float = 30.0
     cross_axis_time_constant_s: float = 60.0
+    curvature_source: str = 'lateral_accel'
+    yaw_rate_max_age_s: float = 0.1
 
     def __post_init__(self) -> None:
         if not isinstance(self.enabled, bool):
@@ -101,6 +104,12 @@ class SteeringCompensationConfig:
         require_positive(
             'steering.cross_axis_time_constant_s', self.cross_axis_time_constant_s
         )
+        require_choice('steering.curvature_source', self.curvature_source, CURVATURE_SOURCES)
+        age = require_positive('steering.yaw_rate_max_age_s', self.yaw_rate_max_age_s)
+        if age > MAX_YAW_RATE_AGE_S:
+            raise ConfigError(
+                f'steering.yaw_rate_max_age_s = {age} must be at most {MAX_YAW_RATE_AGE_S}'
+            )
 
     def initial_scale(self) -> float:
         """s0 of the additive model [N/(m/s^2)] or k0 of the relative one [m]."""
@@ -124,3 +133,9 @@ class SteeringCompensationConfig:
 
 MODELS = ('additive', 'relative')
 """``steering.model``: force minus s * a (section 2.2), or force / (1 + k * a / v^2)."""
+
+CURVATURE_SOURCES = ('lateral_accel', 'yaw_rate')
+"""``steering.curvature_source``: the lateral accelerometer alone (section 2.2), or the
+lateral demand r * v = kappa * v^2 from a yaw rate r, the accelerometer where r is stale."""
+MAX_YAW_RATE_AGE_S = 1.0
+"""Upper bound of ``steering.yaw_rate_max_age_s``: an older yaw rate is never used."""

@@ -1,7 +1,13 @@
 """The signal path of the steering compensation (report §2.2): cross-axis removal
 (``cross_axis``), the Butterworth low-pass of force and lateral acceleration, an optional
 lead that cancels the truck's roll/yaw response (``linear_filters.lead_sos``), the
-curvature a / v^2 of the relative model, and the regression low-pass."""
+curvature a / v^2 of the relative model, and the regression low-pass.
+
+With ``curvature_source: yaw_rate`` the lateral demand is r * v = kappa * v^2 from the
+yaw rate r [rad/s, positive left, REP-103] wherever r and v are usable, through the same
+low-pass and no lead (body roll and sway do not reach it; kappa = r / v below
+``min_speed_mps`` is taken at that speed); elsewhere it is the accelerometer's, whose
+path keeps running so that the fallback has no start-up transient."""
 
 from typing import NamedTuple
 
@@ -24,6 +30,8 @@ class Signals(NamedTuple):
     """Regression target: LPF force (additive) or its log (relative)."""
     regressor: np.ndarray
     """``correction`` through the regression LPF (or itself)."""
+    from_yaw: np.ndarray | None
+    """bool: ``correction`` comes from the yaw rate (None: no yaw-rate path configured)."""
 
 
 class SteeringSignals:
@@ -53,6 +61,10 @@ class SteeringSignals:
                 ButterworthLowPass(regression, sample_rate_hz),
             )
         self._speed_hold = LastGoodHold(config.min_speed_mps)
+        self._demand_lpf = (
+            ButterworthLowPass(lpf, sample_rate_hz)
+            if config.curvature_source == 'yaw_rate' else None
+        )
         self._cross_axis = None
         if config.cross_axis_removal:
             require_below_nyquist('steering.cross_axis_high_hz', config.cross_axis_high_hz,
@@ -71,10 +83,20 @@ class SteeringSignals:
         force_good: np.ndarray,
         accel_good: np.ndarray | None,
         vertical_good: np.ndarray | None,
+        yaw_rate: np.ndarray | None = None,
+        yaw_good: np.ndarray | None = None,
     ) -> Signals:
-        """Signals of one batch; `force_good` marks the usable force samples."""
+        """Signals of one batch; `force_good` marks the usable force samples, `yaw_good`
+        the usable yaw rates [rad/s] (module docstring; None: none is)."""
         config = self._config
         n = force.shape[0]
+        relative = config.model == 'relative'
+        speed = None
+        if relative or self._demand_lpf is not None:
+            if speed_mps is None:
+                user = 'the relative steering model' if relative else 'the yaw-rate demand'
+                raise ValueError(f'{user} needs speed_mps')
+            speed = as_batch('speed_mps', speed_mps, n)
         if self._cross_axis is not None:
             if vertical_accel is None:
                 raise ValueError('steering.cross_axis_removal needs vertical_accel')
@@ -86,10 +108,15 @@ class SteeringSignals:
             )
         response = self._force_lpf.process(force, force_good)
         correction = self._lead_filter(self._accel_lpf.process(lateral_accel, accel_good))
-        if config.model == 'relative':
-            if speed_mps is None:
-                raise ValueError('the relative steering model needs speed_mps')
-            speed = as_batch('speed_mps', speed_mps, n)
+        from_yaw = None
+        if self._demand_lpf is not None:
+            from_yaw = np.zeros(n, dtype=bool)
+            if yaw_rate is not None:
+                yaw_rate = as_batch('yaw_rate', yaw_rate, n)
+                from_yaw = good_samples(yaw_rate, yaw_good) & good_samples(speed)
+                demand = self._demand_lpf.process(yaw_rate * speed, from_yaw)
+                correction = np.where(from_yaw, demand, correction)
+        if relative:
             speed = self._speed_hold.process(speed, np.isfinite(speed))
             correction = correction / np.maximum(speed, config.min_speed_mps) ** 2
             response = np.log(np.maximum(np.abs(response), config.level_floor_n))
@@ -97,7 +124,7 @@ class SteeringSignals:
         if self._regression_lpf is not None:
             response = self._regression_lpf[0].process(response)
             regressor = self._regression_lpf[1].process(correction)
-        return Signals(correction, response, regressor)
+        return Signals(correction, response, regressor, from_yaw)
 
     def _lead_filter(self, accel: np.ndarray) -> np.ndarray:
         """The vehicle-response lead on the LPF acceleration, if configured."""
