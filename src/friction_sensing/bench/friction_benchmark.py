@@ -57,6 +57,7 @@ from daq_driver.scenario import (  # noqa: E402
     load_scenario,
     resolve_scenario,
 )
+from daq_driver.scenario_model import TruckResponse  # noqa: E402
 from daq_driver.surfaces import SURFACE_FRICTION  # noqa: E402
 from daq_driver.wheel_simulator import SimBatch, WheelParameters, simulate  # noqa: E402
 from friction_sensing.change_detector import ChangeDetector  # noqa: E402
@@ -110,7 +111,8 @@ def at_speed(sc: Scenario, mph: float) -> Scenario:
 
 
 def run_pipeline(config: PipelineConfig, sim: SimBatch, batch: int = BATCH):
-    """Run FrictionPipeline over a simulated run in batches; concatenated arrays."""
+    """Run FrictionPipeline over a simulated run in batches; concatenated arrays (the
+    simulated yaw rate is used with ``steering.curvature_source: yaw_rate`` only)."""
     pipeline = FrictionPipeline(config)
     parts = []
     for start in range(0, len(sim), batch):
@@ -121,6 +123,7 @@ def run_pipeline(config: PipelineConfig, sim: SimBatch, batch: int = BATCH):
                 sim.lateral_accel_mps2[s],
                 sim.vertical_accel_mps2[s],
                 sim.speed_mps[s],
+                yaw_rate_radps=sim.yaw_rate_radps[s],
             )
         )
     return _Joined(
@@ -437,7 +440,9 @@ class DelayResult:
 def delay_section(
     config: PipelineConfig, seeds: int, speeds: Sequence[int] = SPEEDS_MPH,
     transitions: Sequence[str] = tuple(TRANSITIONS), keep: bool = True,
+    truck: TruckResponse | None = None,
 ) -> DelayResult:
+    """`truck` replaces the scenarios' yaw and roll response."""
     fs = config.sample_rate_hz
     threshold = LOW_FRICTION_MU
     delays: dict[tuple[str, int], list[float]] = {}
@@ -447,6 +452,8 @@ def delay_section(
     steady = []
     for key in transitions:
         base = scenario(TRANSITIONS[key])
+        if truck is not None:
+            base = replace(base, truck=truck)
         start_m, end_m = transition_zone(base, threshold)
         middle = 0.5 * (start_m + end_m)
         blend_middle = 0.5 * sum(crossing_zone(base, threshold))
