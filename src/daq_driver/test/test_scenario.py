@@ -17,6 +17,7 @@ from daq_driver.scenario import (
     parse_scenario,
     resolve_scenario,
 )
+from daq_driver.scenario_model import TruckResponse
 from daq_driver.wheel_simulator import WheelSimulator
 from snowplow_runtime.units import mph_to_mps
 
@@ -36,6 +37,7 @@ BASE: dict[str, Any] = {
         {"type": "speed_change", "at_time_s": 5, "to_speed": 20, "rate_mps2": 2, "hold_s": 1},
     ],
     "bumps": [{"at_distance_m": 30, "height_m": 0.02, "length_m": 0.4}],
+    "truck": {"roll_gradient_rad_per_mps2": 0.009},
 }
 
 
@@ -99,6 +101,11 @@ def test_base_parses_to_si() -> None:
         ("bumps[0].length_m", None, "bumps[0].length_m: required field is missing"),
         ("seed", -3, "seed: expected a non-negative integer"),
         ("colour", "red", "scenario: unknown field(s) ['colour']"),
+        ("truck", 3, "truck: expected a mapping"),
+        ("truck.roll_hz", 0, "truck.roll_hz: must be > 0"),
+        ("truck.roll_gradient_rad_per_mps2", -0.01, "truck.roll_gradient_rad_per_mps2: must"),
+        ("truck.gyro_noise_std_radps", 0.0, None),
+        ("truck.roll_mode", 1, "truck: unknown field(s) ['roll_mode']"),
     ],
 )
 def test_validation_errors_name_the_field(path: str, value: Any, message: str | None) -> None:
@@ -188,3 +195,11 @@ def test_resolve_by_name_and_unknown_name() -> None:
     assert found.name == "wet_to_slush.yaml" and found.parent in default_scenario_dirs()
     with pytest.raises(ScenarioError, match=r"not found; shipped: .*skid_pad_30mph"):
         resolve_scenario("moon_base")
+
+
+def test_the_truck_response_defaults_to_no_body_roll() -> None:
+    default = parse_scenario(with_change("truck", None)).truck
+    assert default == TruckResponse() and default.roll_gradient_rad_per_mps2 == 0.0
+    truck = parse_scenario({**BASE, "truck": {"roll_gradient_rad_per_mps2": 0.009,
+                                              "yaw_response_hz": 5}}).truck
+    assert truck == TruckResponse(roll_gradient_rad_per_mps2=0.009, yaw_response_hz=5.0)

@@ -186,6 +186,39 @@ def test_curve_raises_force_and_lateral_acceleration() -> None:
     assert abs(straight.lateral_accel_mps2[arc].mean()) < 0.1
 
 
+def test_the_gyro_reads_the_path_yaw_rate_and_the_accelerometer_the_body_roll() -> None:
+    # §2.2 with a yaw-rate sensor: r = v / R in a steady curve (positive radius: a left
+    # curve, REP-103); the body roll tilts the accelerometer by g * roll, not the gyro.
+    v = mph_to_mps(30)
+    radius = 200.0
+    curve = {"type": "curve", "at_distance_m": 300, "radius_m": radius, "length_m": 250,
+             "transition_m": 30}
+    roll = 0.009
+    flat = dry_drive(30, duration_s=60, manoeuvres=[curve])
+    rolling = dry_drive(30, duration_s=60, manoeuvres=[curve],
+                        truck={"roll_gradient_rad_per_mps2": roll})
+    arc = (flat.position_m > 340) & (flat.position_m < 560)
+    assert flat.yaw_rate_radps[arc].mean() == pytest.approx(v / radius, rel=0.02)
+    assert flat.yaw_rate_radps[: int(10 * FS)].std() == pytest.approx(0.002, rel=0.1)
+    assert np.array_equal(rolling.yaw_rate_radps, flat.yaw_rate_radps)
+    assert np.array_equal(rolling.lateral_force_n, flat.lateral_force_n)
+    extra = (rolling.lateral_accel_mps2 - flat.lateral_accel_mps2)[arc].mean()
+    assert extra == pytest.approx(9.80665 * roll * v * v / radius, rel=0.02)
+
+
+def test_body_roll_overshoots_in_a_lane_change_where_the_yaw_rate_does_not() -> None:
+    lane_change = {"type": "lane_change", "at_time_s": 5, "duration_s": 3, "offset_m": 3.6}
+    kwargs = {"duration_s": 12, "manoeuvres": [lane_change]}
+    flat = dry_drive(20, **kwargs, truck={"gyro_noise_std_radps": 0.0})
+    rolling = dry_drive(20, **kwargs, truck={"gyro_noise_std_radps": 0.0,
+                                             "roll_gradient_rad_per_mps2": 0.009,
+                                             "roll_damping": 0.2})
+    sway = rolling.lateral_accel_mps2 - flat.lateral_accel_mps2
+    after = slice(int(8.5 * FS), int(10 * FS))  # the lane change is over: a_y = 0, r = 0
+    assert np.abs(sway[after]).max() > 0.01
+    assert np.abs(rolling.yaw_rate_radps[after]).max() < 1e-3
+
+
 def test_lane_change_lateral_accel_lags_force() -> None:
     # §2.2: the filtered accelerometer signal must be shifted to match the force
     lane_change = {"type": "lane_change", "at_time_s": 10, "duration_s": 4, "offset_m": 3.6,

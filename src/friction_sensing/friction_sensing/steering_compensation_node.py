@@ -7,7 +7,8 @@ applied. Every other field is passed on unchanged. The demand is the lateral
 acceleration or, with `curvature_source: yaw_rate`, r * v from the yaw rate of
 `sensor_msgs/Imu` on `vehicle/imu` (angular_velocity.z; remap it to any IMU driver's
 topic), where that is at most `yaw_rate_max_age_s` old (`YawRateTrack`); the source in
-use is reported on /diagnostics.
+use in the latest batch, and the share of the samples since the last report that took
+the yaw rate, are reported on /diagnostics.
 """
 
 from __future__ import annotations
@@ -53,6 +54,7 @@ class SteeringCompensationNode(PipelineStageNode):
         self._yaw_messages = 0
         self._yaw_unusable = 0
         self._period = [0, 0]   # samples, of which from the yaw rate, since the last report
+        self._last_batch = (0, 0)  # the same for the latest batch
         self._age_s = math.nan  # age of the newest yaw rate at the end of the last batch
         self._imu_subscription = None
         self._pub = self.create_publisher(WheelSamples, 'friction_wheel/compensated',
@@ -98,8 +100,9 @@ class SteeringCompensationNode(PipelineStageNode):
         force, flags = self.timed(lambda: self.stage.process(
             np.asarray(msg.lateral_force), np.asarray(msg.lateral_acceleration),
             np.asarray(msg.vertical_acceleration), np.asarray(msg.speed), flags_in, yaw))
+        self._last_batch = (count, max(0, self.stage.yaw_samples - used))
         self._period[0] += count
-        self._period[1] += max(0, self.stage.yaw_samples - used)
+        self._period[1] += self._last_batch[1]
         msg.lateral_force = force
         msg.flags = np.asarray(flags, np.uint8).tobytes()
         self._pub.publish(msg)
@@ -110,13 +113,14 @@ class SteeringCompensationNode(PipelineStageNode):
         share = from_yaw / samples if samples else 0.0
         configured = self.config.steering.curvature_source if self.config.steering.enabled \
             else 'none (steering.enabled false)'
+        last_count, last_from_yaw = self._last_batch
         if not self._wants_yaw_rate():
             level, message = OK, 'lateral accelerometer (configured)'
-        elif not samples:
-            level, message = WARN, 'no samples in the period'
-        elif from_yaw == samples:
+        elif not last_count:
+            level, message = WARN, 'no samples yet'
+        elif last_from_yaw == last_count:
             level, message = OK, 'yaw rate'
-        elif from_yaw:
+        elif last_from_yaw:
             level, message = WARN, 'yaw rate, lateral accelerometer where it was stale'
         else:
             level, message = WARN, 'lateral accelerometer: yaw rate stale or missing'
