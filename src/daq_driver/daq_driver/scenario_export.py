@@ -29,6 +29,7 @@ CSV_COLUMNS = (
     "vertical_accel_mps2",
     "speed_mps",
     "mu_true",
+    "yaw_rate_radps",
 )
 
 
@@ -41,7 +42,8 @@ class BatchWriter(Protocol):
 
 
 class CsvBatchWriter:
-    """CSV with the DAQ channels and the ground-truth friction coefficient (``mu_true``)."""
+    """CSV with the DAQ channels, the ground-truth friction coefficient (``mu_true``) and
+    the truck's yaw rate (``yaw_rate_radps``)."""
 
     def __init__(self, path: str | Path) -> None:
         self._file: TextIO = open(path, "w", encoding="utf-8")

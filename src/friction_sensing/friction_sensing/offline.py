@@ -9,10 +9,13 @@ header with at least the columns ``INPUT_COLUMNS`` (extra columns are ignored; a
 optional integer ``flags`` column carries the friction_msgs FLAG_* bits: SATURATED 1,
 NON_FINITE 2 and UNCOMPENSATED 8 make a sample bad, DROPOUT_BEFORE 4 and
 TIME_NOT_INCREASING 16 are informational; an empty flags field counts as SATURATED; empty
-or ``nan`` data fields are bad samples). The run is ``pipeline.FrictionPipeline``, i.e.
-exactly the three node stages in sequence. The output has one row per input sample:
-``time_s, mu, low_friction``, where mu is ``nan`` on samples that are not valid
-(too slow, too many bad force samples, or during start-up) and low_friction is 0/1.
+or ``nan`` data fields are bad samples; an optional ``yaw_rate_radps`` column, rad/s positive
+left, feeds ``steering.curvature_source: yaw_rate``, an empty or ``nan`` field falling back
+to the accelerometer; a bag's WheelSamples carry no yaw rate). The run is
+``pipeline.FrictionPipeline``, i.e. exactly the three node stages in sequence. The output
+has one row per input sample: ``time_s, mu, low_friction``, where mu is ``nan`` on samples
+that are not valid (too slow, too many bad force samples, or during start-up) and
+low_friction is 0/1.
 Errors in the arguments, the parameters file or the input give a one-line message on
 stderr and exit code 2; a parameters section that names no pipeline node is a warning."""
 
@@ -44,6 +47,7 @@ INPUT_COLUMNS = (
     'speed_mps',
 )
 FLAGS_COLUMN = 'flags'
+YAW_RATE_COLUMN = 'yaw_rate_radps'
 OUTPUT_COLUMNS = ('time_s', 'mu', 'low_friction')
 BAG_SUFFIXES = ('.mcap', '.db3')
 EXIT_USAGE = 2
@@ -88,7 +92,7 @@ def read_input_csv(path: str | Path) -> dict[str, np.ndarray]:
         raise InputDataError(f'input file {path} lacks column(s): {", ".join(missing)}')
     if not body or body.isspace():
         raise InputDataError(f'input file {path} has a header but no samples')
-    wanted = list(INPUT_COLUMNS) + ([FLAGS_COLUMN] if FLAGS_COLUMN in names else [])
+    wanted = list(INPUT_COLUMNS) + [c for c in (FLAGS_COLUMN, YAW_RATE_COLUMN) if c in names]
     try:
         table = parse_table(body, names, [names.index(c) for c in wanted], first_line=2)
     except InputDataError as error:
@@ -143,6 +147,7 @@ def run_pipeline(
     pipeline = FrictionPipeline(config)
     n = columns['time_s'].shape[0]
     flags = columns.get(FLAGS_COLUMN)
+    yaw = columns.get(YAW_RATE_COLUMN)
     parts = []
     for start in range(0, n, batch_size):
         batch = slice(start, start + batch_size)
@@ -153,6 +158,7 @@ def run_pipeline(
                 columns['vertical_accel_mps2'][batch],
                 columns['speed_mps'][batch],
                 None if flags is None else flags[batch],
+                None if yaw is None else yaw[batch],
             )
         )
     if not parts:
@@ -245,6 +251,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         config = load_config(args.params_file)
         columns = read_input(args.input, args.topic)
+        if config.steering.curvature_source == 'yaw_rate' and YAW_RATE_COLUMN not in columns:
+            sys.stderr.write(
+                f'offline: warning: steering.curvature_source is yaw_rate but the input has '
+                f'no {YAW_RATE_COLUMN} column: the lateral accelerometer is used\n'
+            )
         output = run_pipeline(config, columns, args.batch_size)
         write_output_csv(args.output, columns['time_s'], output)
         if args.plot:

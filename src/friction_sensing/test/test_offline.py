@@ -6,10 +6,14 @@ import sys
 
 import numpy as np
 import pytest
+import yaml
 
 from daq_driver import scenario_export
-from friction_sensing.offline import main, write_output_csv
-from friction_sensing.pipeline import PipelineOutput
+from daq_driver.scenario import parse_scenario
+from daq_driver.wheel_simulator import WheelSimulator
+from friction_sensing.config_loader import load_pipeline_config
+from friction_sensing.offline import main, read_input_csv, write_output_csv
+from friction_sensing.pipeline import FrictionPipeline, PipelineOutput
 
 from node_processes import executable
 
@@ -409,3 +413,48 @@ def test_bag_without_wheel_samples_topic_is_a_one_line_error(simulated_drive, tm
         f"offline: error: bag {bag_path} has no topic '/nothing'; "
         "WheelSamples topics: ['/friction_wheel/samples']\n"
     )
+
+
+def yaw_rate_params(path: Path) -> Path:
+    """friction.yaml with ``steering.curvature_source: yaw_rate``."""
+    document = yaml.safe_load(PARAMS.read_text(encoding='utf-8'))
+    document['steering_compensation_node']['ros__parameters']['curvature_source'] = 'yaw_rate'
+    path.write_text(yaml.safe_dump(document), encoding='utf-8')
+    return path
+
+
+def test_a_yaw_rate_column_takes_the_yaw_rate_path_of_the_pipeline(tmp_path, capsys):
+    scenario = parse_scenario({
+        'duration_s': 20, 'seed': 4, 'speed_unit': 'mph', 'speed': {'constant': 20},
+        'surfaces': [{'surface': 'dry_asphalt'}],
+        'manoeuvres': [{'type': 'lane_change', 'at_time_s': 5, 'duration_s': 4,
+                        'offset_m': 3.6, 'repeat_every_s': 6}],
+        'truck': {'roll_gradient_rad_per_mps2': 0.009}})
+    source = tmp_path / 'run.csv'
+    writer = scenario_export.CsvBatchWriter(source)
+    scenario_export.export(WheelSimulator(scenario), [writer])
+    columns = read_input_csv(source)
+    assert 'yaw_rate_radps' in columns
+    params = yaw_rate_params(tmp_path / 'yaw.yaml')
+    outputs = {}
+    for name, params_file in (('yaw', params), ('accel', PARAMS)):
+        target = tmp_path / f'{name}.csv'
+        assert main(['--params-file', str(params_file), '--input', str(source),
+                     '--output', str(target)]) == 0
+        outputs[name] = np.genfromtxt(target, delimiter=',', skip_header=1)[:, 1]
+    config = load_pipeline_config(params)
+    direct = FrictionPipeline(config).process(
+        columns['lateral_force_n'], columns['lateral_accel_mps2'],
+        columns['vertical_accel_mps2'], columns['speed_mps'],
+        yaw_rate_radps=columns['yaw_rate_radps'])
+    mu = np.where(direct.valid, direct.mu, np.nan)
+    np.testing.assert_allclose(outputs['yaw'], mu, atol=1e-6, equal_nan=True)
+    assert not np.allclose(outputs['yaw'], outputs['accel'], atol=1e-3, equal_nan=True)
+    assert capsys.readouterr().err == ''
+
+    without = tmp_path / 'no_yaw.csv'
+    write_run(without)
+    assert main(['--params-file', str(params), '--input', str(without),
+                 '--output', str(tmp_path / 'out.csv')]) == 0
+    assert 'no yaw_rate_radps column: the lateral accelerometer is used' \
+        in capsys.readouterr().err
