@@ -14,7 +14,8 @@
 #     vehicle speed. Required: it is daq_node's speed (speed.source: bus).
 #   * VDC2, PGN 61449 (0xF009), every 10 ms, from vdc2.source_address (0x0B brakes, on
 #     trucks with stability control): SPN 1807 steering wheel angle, SPN 1808 yaw rate,
-#     SPN 1809 lateral acceleration. Optional today; the steering compensation will use it.
+#     SPN 1809 lateral acceleration. Optional: with it the steering compensation can take
+#     the yaw rate instead of the lateral accelerometer (steering_compensation_node below).
 # Check with `candump can0,18FEF100:03FFFF00 can0,18F00900:03FFFF00` (can-utils) which
 # source addresses send them. The GNSS receiver (NMEA 0183 GGA, RMC, VTG) is on ttyUSB1.
 
@@ -60,6 +61,13 @@ daq_node:
 steering_compensation_node:
   ros__parameters:
     enabled: true
+    # With VDC2 (vehicle_bus_node's vehicle/imu) or an IMU driver remapped to vehicle/imu:
+    # the lateral demand from the yaw rate, F / (1 + k r / v) with this truck's k
+    # (docs/design/curvature_compensation.md):
+    # curvature_source: yaw_rate
+    # model: relative
+    # initial_gain_m: 22.9        # m, k of this truck (the simulator's truck: 22.9)
+    # scale_time_constant_s: 600.0
 
 filter_node:
   ros__parameters:

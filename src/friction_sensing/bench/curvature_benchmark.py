@@ -9,7 +9,8 @@ of the steering stage:
 2. ``delay``: the decision delay on the skid pad and dry -> packed snow transitions
    (friction_benchmark's definition: from the midpoint of the transition zone) and the
    false low decisions on their dry approach;
-3. ``causes``: false decisions of the yaw-rate variant at 10 mph with one cause taken out.
+3. ``causes``: false decisions of the yaw-rate variant with the truck's gain at 10 and 20
+   mph with one cause taken out at a time.
 
 All figures come from the project's simulator. Run from the workspace root:
 
@@ -154,7 +155,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if 'delay' in sections:
         delay_table(configs, 5 if args.quick else 20, DELAY_SPEEDS_MPH)
     if 'causes' in sections:
-        name = list(configs)[-1]
+        name = list(configs)[-2]  # the yaw rate with the truck's k and the steering gate
         causes_table(name, configs[name], seeds, duration_s)
     print(f'\nbenchmark time {time.perf_counter() - started:.0f} s')
     return 0
