@@ -25,7 +25,7 @@ def test_cli_writes_channels_and_ground_truth(tmp_path: Path) -> None:
                  "--output-csv", str(out)]) == 0
     header, values = read_csv(out)
     assert header == list(CSV_COLUMNS)
-    assert values.shape == (1000, 6)
+    assert values.shape == (1000, len(CSV_COLUMNS))
     scenario = load_scenario(resolve_scenario("skid_pad_50mph")).with_duration(2.5)
     expected = simulate(scenario, seed=7)
     for j, name in enumerate(CSV_COLUMNS):

@@ -6,9 +6,9 @@ lateral demand from the lateral force (`SteeringStage`) and republishes the batc
 applied. Every other field is passed on unchanged. The demand is the lateral
 acceleration or, with `curvature_source: yaw_rate`, r * v from the yaw rate of
 `sensor_msgs/Imu` on `vehicle/imu` (angular_velocity.z; remap it to any IMU driver's
-topic), where that is at most `yaw_rate_max_age_s` old (`YawRateTrack`); the source in
-use in the latest batch, and the share of the samples since the last report that took
-the yaw rate, are reported on /diagnostics.
+topic), where that is at most `yaw_rate_max_age_s` old (`YawRateTrack`); once a yaw rate
+is configured, the source in use in the latest batch and the share of the samples since
+the last report that took the yaw rate are reported on /diagnostics.
 """
 
 from __future__ import annotations
@@ -108,8 +108,11 @@ class SteeringCompensationNode(PipelineStageNode):
         self._pub.publish(msg)
 
     def extra_statuses(self) -> list[DiagnosticStatus]:
+        """The curvature source, once a yaw rate was configured (module docstring)."""
         samples, from_yaw = self._period
         self._period = [0, 0]
+        if self._imu_subscription is None:
+            return []
         share = from_yaw / samples if samples else 0.0
         configured = self.config.steering.curvature_source if self.config.steering.enabled \
             else 'none (steering.enabled false)'
