@@ -82,10 +82,10 @@ class PipelineStageNode(Node):
         super().__init__(name, **kwargs)
         self._build_stage = build_stage
         self._defaults = section_defaults(name)
-        for key, value in self._defaults.items():
-            self.declare_parameter(key, value, (descriptors or {}).get(key))
         self._node_parameters = (*NODE_PARAMETERS, *(node_parameters or {}))
         try:
+            for key, value in self._defaults.items():
+                self.declare_parameter(key, value, (descriptors or {}).get(key))
             for key, (value, descriptor) in (node_parameters or {}).items():
                 self.declare_parameter(key, value, descriptor)
             self._declare_node_parameters()
