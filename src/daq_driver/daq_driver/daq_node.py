@@ -161,21 +161,19 @@ class DaqNode(Node):
         d('speed.source', 'analog', _describe(
             f'speed of the samples: {", ".join(SPEED_SOURCES)} (bus: vehicle/twist, '
             'gnss: gnss/vel)'))
-        d('speed.bus_max_age_s', 0.3, _describe(
-            's; an older bus speed is stale (CCVS1 comes every 100 ms)',
-            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
-        d('speed.gnss_max_age_s', 1.5, _describe(
-            's; an older GNSS speed is stale (receivers send at 1-10 Hz)',
-            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
-        d('speed.pulse_max_age_s', 0.5, _describe(
-            's; an older pulse-counter speed (a failed read) is stale',
-            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
-        d('speed.pulses_per_m', 5.0, _describe(
-            'vehicle speed sensor pulses per m (pulses per mile / 1609.344)',
-            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=1000.0)]))
-        d('speed.pulse_window_s', 0.25, _describe(
-            's of pulses each speed counts (longer: smoother, later)',
-            floating_point_range=[FloatingPointRange(from_value=0.02, to_value=5.0)]))
+        for name, default, text, (low, high) in (
+                ('bus_max_age_s', 0.3, 's; an older bus speed is stale (CCVS1 comes every '
+                 '100 ms)', (0.01, 60.0)),
+                ('gnss_max_age_s', 1.5, 's; an older GNSS speed is stale (receivers send at '
+                 '1-10 Hz)', (0.01, 60.0)),
+                ('pulse_max_age_s', 0.5, 's; an older pulse-counter speed (a failed read) is '
+                 'stale', (0.01, 60.0)),
+                ('pulses_per_m', 5.0, 'vehicle speed sensor pulses per m (pulses per mile / '
+                 '1609.344)', (0.01, 1000.0)),
+                ('pulse_window_s', 0.25, 's of pulses each speed counts (longer: smoother, '
+                 'later)', (0.02, 5.0))):
+            d(f'speed.{name}', default, _describe(text, floating_point_range=[
+                FloatingPointRange(from_value=low, to_value=high)]))
         d('diagnostics_period_s', 1.0, _describe('s between /diagnostics reports'))
         d('sim.scenario', 'skid_pad_30mph', _describe('scenario name or YAML path'))
         d('sim.seed', -1, _describe('noise seed; -1 = the scenario\'s'))
