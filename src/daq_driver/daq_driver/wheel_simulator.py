@@ -70,6 +70,19 @@ class WheelParameters:
     accel_noise_std_mps2: float = 0.05
     accel_cross_axis: float = 0.03
     force_noise_std_n: float = 15.0
+    # Additions for drawn worlds (world_family); the defaults leave the model as above.
+    slip_saturation: float = 0.0
+    """c of the saturating slip curve tanh(c r) / c of the relative slip r (0: linear)."""
+    lateral_inertia_mass_kg: float = 0.0
+    """Wheel-assembly mass whose inertial load m a_y reaches the load cell (mu-free)."""
+    lateral_accel_bias_mps2: float = 0.0
+    vertical_accel_bias_mps2: float = 0.0
+    rough_patch_every_m: float = 0.0
+    """Spacing of rougher patches (0: none); each ``rough_patch_length_m`` long from
+    ``rough_patch_start_m`` with G_d(n0) ``rough_patch_gd_m3`` (ISO 8608 class D)."""
+    rough_patch_start_m: float = 0.0
+    rough_patch_length_m: float = 0.0
+    rough_patch_gd_m3: float = 1024e-6
 
     @property
     def natural_frequency_hz(self) -> float:
@@ -285,6 +298,14 @@ class WheelSimulator:
     def finished(self) -> bool:
         return self._finished
 
+    def _rough_patch_scale(self, position_m: np.ndarray) -> np.ndarray:
+        """Road-amplitude factor sqrt(G_patch / G_d) inside the rough patches, 1 outside."""
+        p = self.params
+        offset = np.mod(position_m - p.rough_patch_start_m, p.rough_patch_every_m)
+        inside = (position_m >= p.rough_patch_start_m) & (offset < p.rough_patch_length_m)
+        ratio = math.sqrt(p.rough_patch_gd_m3 / max(self.scenario.roughness_gd_m3, 1e-12))
+        return np.where(inside, ratio, 1.0)
+
     def _normals(self, stream: str, n: int) -> np.ndarray:
         return self._rng[stream].standard_normal(n)
 
@@ -311,6 +332,8 @@ class WheelSimulator:
             self._finished = True
 
         patches = self._patches(x)
+        if p.rough_patch_every_m > 0:
+            patches = patches * self._rough_patch_scale(x)
         excitation = np.sqrt(v / p.reference_speed_mps
                              * sc.roughness_gd_m3 / p.reference_roughness_gd_m3)
         road_velocity = (
@@ -327,7 +350,8 @@ class WheelSimulator:
         mu = surface_mu(x, sc.surfaces)
         force = self._lateral_force(
             i0, v, x, mu, normal_force, path_curvature + lane_accel / np.maximum(
-                v, p.relaxation_speed_floor_mps) ** 2)
+                v, p.relaxation_speed_floor_mps) ** 2,
+            v * v * path_curvature + lane_accel)
 
         vibration = (p.accel_vibration_std_mps2 * excitation * patches
                      * self._vibration(self._normals("vibration", n)))
@@ -339,6 +363,9 @@ class WheelSimulator:
             + p.accel_cross_axis * wheel_accel
             + p.accel_noise_std_mps2 * self._normals("lateral", n)
         )
+        if p.lateral_accel_bias_mps2 or p.vertical_accel_bias_mps2:
+            lateral = lateral + p.lateral_accel_bias_mps2
+            vertical = vertical + p.vertical_accel_bias_mps2
         time = np.arange(i0, i0 + n) / fs
         return SimBatch(time, force, lateral, vertical, v, mu, x, normal_force)
 
@@ -350,18 +377,23 @@ class WheelSimulator:
         mu: np.ndarray,
         normal_force: np.ndarray,
         slip_curvature: np.ndarray,
+        lateral_accel: np.ndarray,
     ) -> np.ndarray:
         """Load-cell force: eq. 1.1 with load sensitivity, steering slip (§2.2), relaxation
-        and contact recovery (§1.3.2), load-cell lag and noise."""
+        and contact recovery (§1.3.2), the arm's inertial load, load-cell lag and noise."""
         p, f0 = self.params, self.scenario.normal_force_n
         relative_slip = np.clip(p.wheel_lever_m * slip_curvature / p.slip_angle_rad,
                                 -p.max_relative_slip_change, p.max_relative_slip_change)
+        if p.slip_saturation > 0:
+            relative_slip = np.tanh(p.slip_saturation * relative_slip) / p.slip_saturation
         # concave grip load g(r) = r (1 + eps) / (1 + eps r), r = F_N / F_N0, g(1) = 1
         ratio = normal_force / f0
         grip_load = f0 * ratio * (1.0 + p.load_sensitivity) / (1.0 + p.load_sensitivity * ratio)
         sliding = mu * grip_load * (1.0 + p.slip_sensitivity * relative_slip)
         tyre_force = np.minimum(sliding, self._relaxation(sliding, v, first_index))
         tyre_force *= self._recovery(normal_force, x)
+        if p.lateral_inertia_mass_kg:
+            tyre_force = tyre_force + p.lateral_inertia_mass_kg * lateral_accel
         return self._load_cell(tyre_force) + p.force_noise_std_n * self._normals("force", len(v))
 
 
