@@ -57,7 +57,7 @@ from friction_benchmark import (
 from daq_driver.scenario_model import Curve, Scenario, SurfaceSegment
 from daq_driver.surfaces import SURFACE_FRICTION
 from daq_driver.wheel_simulator import simulate
-from daq_driver.world_family import World, world
+from daq_driver.world_family import NOMINAL_WORLD, World, world
 from friction_sensing.config_loader import load_pipeline_config
 from friction_sensing.pipeline_config import PipelineConfig
 from snowplow_runtime.units import mph_to_mps
@@ -239,6 +239,70 @@ def run_ice(result: SplitResult, config: PipelineConfig, seeds: int) -> None:
                 _keep_errors(result, w, sim, out, fs)
 
 
+def nominal_parts(w: World) -> dict[str, World]:
+    """The world as drawn, and with one group of drawn quantities set back to today's
+    simulator (NOMINAL_WORLD) at a time, then all of them (the preload stays drawn)."""
+    p, n = w.params, NOMINAL_WORLD.params
+    groups = {
+        'relaxation length 0.1 m': ('relaxation_length_m',),
+        'load-cell noise 15 N': ('force_noise_std_n',),
+        'no arm inertial load': ('lateral_inertia_mass_kg',),
+        'linear slip curve, nominal cornering stiffness': ('slip_saturation',
+                                                           'slip_sensitivity'),
+        'nominal accelerometer (noise, no bias, cross-axis)': (
+            'accel_noise_std_mps2', 'lateral_accel_bias_mps2', 'vertical_accel_bias_mps2',
+            'accel_cross_axis'),
+        'nominal suspension (mass, spring, damping)': ('wheel_mass_kg',
+                                                       'tyre_stiffness_n_per_m',
+                                                       'damping_ratio'),
+    }
+    road = replace(w, roughness_gd_m3=NOMINAL_WORLD.roughness_gd_m3, bumps=(),
+                   params=replace(p, rough_patch_every_m=0.0))
+    out = {'as drawn': w,
+           'class B road, no class D patches, no potholes/joints/heaves': road}
+    for label, names in groups.items():
+        out[label] = replace(w, params=replace(p, **{k: getattr(n, k) for k in names}))
+    out['all of the above (the preload stays drawn)'] = replace(
+        NOMINAL_WORLD, name=w.name, seed=w.seed, roughness_class=w.roughness_class,
+        preload_n=w.preload_n)
+    return out
+
+
+def causes_section(config: PipelineConfig, worlds: Sequence[World], mph: int,
+                   seconds: float) -> None:
+    """False lows and mu bias on long_dry_drive at ``mph`` with one drawn group at a time
+    set back to the nominal world (what the failures come from, measured)."""
+    fs = config.sample_rate_hz
+    base = at_speed(scenario('long_dry_drive').with_duration(seconds), mph)
+    rows: dict[str, list] = {}
+    for w in worlds:
+        for label, variant in nominal_parts(w).items():
+            sim = simulate(variant.apply(base), seed=w.run_seed(mph), params=variant.params)
+            cfg = world_config(config, variant)
+            out = run_pipeline(cfg, sim)
+            mask = steady_mask(sim, out.valid, fs)
+            cell = rows.setdefault(label, [0, 0.0, [], [], []])
+            cell[0] += len(rising_edges(out.low))
+            cell[1] += seconds / 3600.0
+            cell[2].append(float(np.mean(sim.normal_force_n <= 0.0)))
+            cell[3].append(out.mu[mask] - sim.mu_true[mask])
+            cell[4].append(float(np.std(out.filtered[mask] / variant.preload_n
+                                        - sim.mu_true[mask])
+                                 / (cfg.detector.mu_sigma_gain
+                                    * np.median(out.mu_sigma[mask]))))
+    print(f'\n== what the held-out failures come from (SIMULATED): long_dry_drive at {mph} mph, '
+          f'{len(worlds)} held-out worlds x {seconds / 60:g} min, one drawn group set back '
+          'to today\'s simulator at a time ==')
+    table_rows = []
+    for label, (count, hours, contact, errors, spread) in rows.items():
+        e = np.concatenate(errors)
+        table_rows.append([label, count, f'{count / hours:.0f}', f'{100 * np.mean(contact):.1f}',
+                           f'{e.mean():+.3f}', f'{np.sqrt(np.mean(e**2)):.3f}',
+                           f'{np.median(spread):.2f}'])
+    print(table(['held-out worlds with', 'false lows', 'per hour', '% contact loss',
+                 'mu bias', 'mu RMSE', 'spread/s'], table_rows))
+
+
 def run_split(split: str, config: PipelineConfig, n_worlds: int, seeds: int,
               dry_s: float) -> SplitResult:
     result = SplitResult([world(split, i) for i in range(n_worlds)])
@@ -333,7 +397,7 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     config = load_pipeline_config(args.params_file)
-    n_worlds = args.worlds or (3 if args.quick else 12)
+    n_worlds = args.worlds or (3 if args.quick else 9)
     seeds = args.seeds or (1 if args.quick else 2)
     dry_s = 60.0 * (args.dry_minutes or (5.0 if args.quick else 20.0))
     started = time.perf_counter()
@@ -344,6 +408,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     results = {split: run_split(split, config, n_worlds, seeds, dry_s) for split in SPLITS}
     for split, result in results.items():
         print_worlds(split, result)
+    causes_section(config, results['held_out'].worlds, 40, 60.0 * (2.0 if args.quick else 5.0))
     print('\n== Targets of issue 14 (SIMULATED; train = in-sample draws reserved for tuning, '
           'held-out = never used for tuning) ==')
     print('delay into low: from the midpoint of the transition zone (friction_benchmark), '
