@@ -303,6 +303,21 @@ def causes_section(config: PipelineConfig, worlds: Sequence[World], mph: int,
                  'mu bias', 'mu RMSE', 'spread/s'], table_rows))
 
 
+def ice_causes_section(config: PipelineConfig, worlds: Sequence[World], seeds: int) -> None:
+    """False highs on ice with the steering compensation as configured and switched off."""
+    off = replace(config, steering=replace(config.steering, enabled=False))
+    print('\n== false highs on ice with steering (SIMULATED): held-out worlds, steering '
+          'compensation on (default) and off ==')
+    on_off = []
+    for cfg in (config, off):
+        result = SplitResult(list(worlds))
+        run_ice(result, cfg, seeds)
+        on_off.append(result.ice)
+    rows = [[case, *(f'{ice[case][0]} in {ice[case][1]} runs' for ice in on_off)]
+            for case in on_off[0]]
+    print(table(['case', 'false highs, default', 'compensation off'], rows))
+
+
 def run_split(split: str, config: PipelineConfig, n_worlds: int, seeds: int,
               dry_s: float) -> SplitResult:
     result = SplitResult([world(split, i) for i in range(n_worlds)])
@@ -409,6 +424,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     for split, result in results.items():
         print_worlds(split, result)
     causes_section(config, results['held_out'].worlds, 40, 60.0 * (2.0 if args.quick else 5.0))
+    ice_causes_section(config, results['held_out'].worlds, seeds)
     print('\n== Targets of issue 14 (SIMULATED; train = in-sample draws reserved for tuning, '
           'held-out = never used for tuning) ==')
     print('delay into low: from the midpoint of the transition zone (friction_benchmark), '
