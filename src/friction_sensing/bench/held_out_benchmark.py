@@ -303,6 +303,34 @@ def causes_section(config: PipelineConfig, worlds: Sequence[World], mph: int,
                  'mu bias', 'mu RMSE', 'spread/s'], table_rows))
 
 
+GAMMAS = (1.0, 1.5, 2.0, 3.0)
+
+
+def gamma_section(config: PipelineConfig, worlds: Sequence[World], mph: int,
+                  seconds: float) -> None:
+    """mu bias, RMSE and false lows on long_dry_drive per held-out world with the fused
+    filter's variance gain gamma set per world (what a per-truck calibration could reach)."""
+    fs = config.sample_rate_hz
+    base = at_speed(scenario('long_dry_drive').with_duration(seconds), mph)
+    rows = []
+    for w in worlds:
+        sim = simulate(w.apply(base), seed=w.run_seed(mph), params=w.params)
+        row = [w.name, f'{w.params.relaxation_length_m:.2f}']
+        for gamma in GAMMAS:
+            f = config.filter
+            cfg = replace(world_config(config, w),
+                          filter=replace(f, fused=replace(f.fused, variance_gain=gamma)))
+            out = run_pipeline(cfg, sim)
+            mask = steady_mask(sim, out.valid, fs)
+            e = out.mu[mask] - sim.mu_true[mask]
+            row.append(f'{e.mean():+.3f} {np.sqrt(np.mean(e**2)):.3f} '
+                       f'{len(rising_edges(out.low))}')
+        rows.append(row)
+    print(f'\n== fused variance gain gamma per world (SIMULATED): long_dry_drive at {mph} mph, '
+          f'{seconds / 60:g} min per held-out world; cells: mu bias, mu RMSE, false lows ==')
+    print(table(['world', 'relax. m', *(f'gamma {g:g}' for g in GAMMAS)], rows))
+
+
 def ice_causes_section(config: PipelineConfig, worlds: Sequence[World], seeds: int) -> None:
     """False highs on ice with the steering compensation as configured and switched off."""
     off = replace(config, steering=replace(config.steering, enabled=False))
@@ -425,6 +453,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print_worlds(split, result)
     causes_section(config, results['held_out'].worlds, 40, 60.0 * (2.0 if args.quick else 5.0))
     ice_causes_section(config, results['held_out'].worlds, seeds)
+    gamma_section(config, results['held_out'].worlds, 40, 60.0 * (3.0 if args.quick else 5.0))
     print('\n== Targets of issue 14 (SIMULATED; train = in-sample draws reserved for tuning, '
           'held-out = never used for tuning) ==')
     print('delay into low: from the midpoint of the transition zone (friction_benchmark), '
