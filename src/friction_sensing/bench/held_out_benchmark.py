@@ -303,6 +303,25 @@ def causes_section(config: PipelineConfig, worlds: Sequence[World], mph: int,
                  'mu bias', 'mu RMSE', 'spread/s'], table_rows))
 
 
+def nominal_section(config: PipelineConfig, seeds: int, seconds: float) -> None:
+    """The same rows on the nominal world (today's simulator, in-sample): the reference
+    that ties this harness to friction_benchmark's figures."""
+    result = SplitResult([NOMINAL_WORLD])
+    run_delays(result, config, seeds)
+    run_dry(result, config, seconds)
+    rows = []
+    for (key, mph), into in result.delay_in.items():
+        count = result.dry[('B', mph)][0]
+        rows.append([key, mph, f'{delay_target_ms(mph):.0f}', fmt_ms(percentile(into, 95)),
+                     f'{result.pre_low[(key, mph)]}/{len(into)}',
+                     fmt_ms(percentile(result.delay_out[(key, mph)], 95)), count])
+    print(f'\n== nominal world (today\'s simulator, IN-SAMPLE, SIMULATED): {seeds} seeds per '
+          f'cell, {seconds / 60:g} min of long_dry_drive per speed; mu RMSE on steady '
+          f'segments {rmse(result.errors["B"])[0]:.3f} ==')
+    print(table(['transition', 'mph', 'target ms', 'p95 into', 'pre', 'p95 out of',
+                 'dry false lows at this speed'], rows))
+
+
 GAMMAS = (1.0, 1.5, 2.0, 3.0)
 
 
@@ -454,6 +473,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     causes_section(config, results['held_out'].worlds, 40, 60.0 * (2.0 if args.quick else 5.0))
     ice_causes_section(config, results['held_out'].worlds, seeds)
     gamma_section(config, results['held_out'].worlds, 40, 60.0 * (3.0 if args.quick else 5.0))
+    nominal_section(config, 2 if args.quick else 4, 60.0 * (5.0 if args.quick else 10.0))
     print('\n== Targets of issue 14 (SIMULATED; train = in-sample draws reserved for tuning, '
           'held-out = never used for tuning) ==')
     print('delay into low: from the midpoint of the transition zone (friction_benchmark), '
