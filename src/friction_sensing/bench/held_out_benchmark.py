@@ -12,7 +12,11 @@ the simulator, none from a road.
 - false: false low decisions per hour of long_dry_drive per speed and roughness class;
 - ice: false "high" decisions on ice with steering (icy_road_steering, and a dry -> ice
   change before, at and inside a curve at 20 and 40 mph);
-- rmse: mu RMSE on steady segments per roughness class.
+- rmse: mu RMSE on steady segments per roughness class;
+
+then what the held-out failures come from: one drawn group set back to the nominal world
+at a time, the steering compensation on and off on ice, the fused variance gain per world,
+and the same rows on the nominal world (in-sample reference).
 
 The pipeline is told each world's preload (``friction.normal_force_n``: the dashpot
 pressure is a setting the truck's user knows); nothing else is changed. Run from the
