@@ -113,8 +113,12 @@ MATCHED: dict[str, tuple[int, int]] = {
     STATE: (1, 0),
     CLOCK: (0, len(GRAPH)),     # every node runs on the bag's time
 }
-SETTLE_S = 1.0
-"""s after the graph looks matched from here, so every node has matched its peers too."""
+SETTLE_S = 3.5
+"""s after the graph looks matched from here, so every node has matched its peers too: a
+participant starved of CPU while the others sent their first announcements (Fast DDS: a
+burst at start-up, then every 3 s) is matched by them at their next one. With 1 s, on a
+busy machine, the controller once reported invalid friction 3-4 s into the dropout bag,
+which such a late match would explain."""
 RELAY_WATCHDOG_S = 10.0
 """relay_node's watchdog counts wall time while its commands come on the bag's time: its
 default 1 s would trip whenever the replay pauses (the player waiting for the slowest
