@@ -3,15 +3,15 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 46225000000
+    nanoseconds: 21025000000
   files:
   - duration:
-      nanoseconds: 46225000000
-    message_count: 3793
+      nanoseconds: 21025000000
+    message_count: 1727
     path: bumps_onto_ice.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 3793
+  message_count: 1727
   relative_file_paths:
   - bumps_onto_ice.mcap
   ros_distro: rosbags
@@ -19,7 +19,7 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 0
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 1850
+  - message_count: 842
     topic_metadata:
       name: /friction_wheel/samples
       offered_qos_profiles: []
@@ -27,7 +27,7 @@ rosbag2_bagfile_information:
       type: friction_msgs/msg/WheelSamples
       type_description_hash: 
         RIHS01_6f9145716824fa3ee476feb9a0e0c30dc4bec206be02932cab42a6754f0cac40
-  - message_count: 1850
+  - message_count: 842
     topic_metadata:
       name: /ground_truth/friction
       offered_qos_profiles: []
@@ -35,7 +35,7 @@ rosbag2_bagfile_information:
       type: friction_msgs/msg/FrictionEstimate
       type_description_hash: 
         RIHS01_6d74c2d31987f7d49bf665ca4ad10b766d00ade08e552b74159fed96c5198178
-  - message_count: 93
+  - message_count: 43
     topic_metadata:
       name: /roadwatch/pavement_temperature
       offered_qos_profiles: []
