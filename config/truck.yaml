@@ -69,6 +69,10 @@ steering_compensation_node:
     # model: relative
     # initial_gain_m: 22.9        # m, k of this truck (the simulator's truck: 22.9)
     # scale_time_constant_s: 600.0
+    # Or, with VDC2's steering wheel angle (vehicle/steering_wheel_angle) and no yaw rate:
+    # curvature_source: steering_angle
+    # steering_ratio: 20.0        # this truck's steering wheel to road wheel ratio
+    # wheelbase_m: 5.0            # m, this truck's wheelbase
 
 filter_node:
   ros__parameters:

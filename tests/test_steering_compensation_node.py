@@ -1,9 +1,11 @@
-"""steering_compensation_node with `curvature_source: yaw_rate` (report §2.2).
+"""steering_compensation_node with `curvature_source: yaw_rate` and `steering_angle`
+(report §2.2).
 
-Two seconds of yaw rates on /vehicle/imu, then three seconds of wheel samples on the same
-clock: the node's output equals the pure `SteeringStage` fed the yaw rate `YawRateTrack`
-gives each sample (the last second has none fresh: the accelerometer), and /diagnostics
-names the source of the latest batch and the share taken from the yaw rate.
+Two seconds of yaw rates on /vehicle/imu (or steering wheel angles on
+/vehicle/steering_wheel_angle), then three seconds of wheel samples on the same clock: the
+node's output equals the pure `SteeringStage` fed the values `SignalTrack` gives each
+sample (the last second has none fresh: the accelerometer; one message is marked not
+usable), and /diagnostics names the source of the latest batch and the share taken from it.
 """
 
 from __future__ import annotations
@@ -12,15 +14,16 @@ from dataclasses import replace
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
+import pytest
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from sensor_msgs.msg import Imu
 
-from friction_msgs.msg import WheelSamples
+from friction_msgs.msg import SteeringWheelAngle, WheelSamples
 from friction_sensing.config_loader import load_pipeline_config
 from friction_sensing.node_support import default_parameters_file
 from friction_sensing.pipeline import SteeringStage
-from friction_sensing.yaw_rate_track import YawRateTrack
+from friction_sensing.signal_track import SignalTrack
 
 from node_processes import interrupt, start
 from topic_probe import TopicProbe
@@ -40,30 +43,65 @@ def stamp(seconds: float) -> Time:
 
 
 def seconds(stamp_msg) -> float:
-    """A header stamp in s, as the node converts it (sample times fall on yaw stamps)."""
+    """A header stamp in s, as the node converts it (sample times fall on the sources'
+    stamps)."""
     return stamp_msg.sec + stamp_msg.nanosec * 1e-9
 
 
+def yaw_rate(t_s: np.ndarray | float) -> np.ndarray | float:
+    """rad/s, positive left."""
+    return 0.15 * np.sin(2 * np.pi * 0.25 * t_s)
+
+
 def imu_messages() -> list[Imu]:
-    """100 Hz yaw rates (rad/s, positive left) from T0_S; one marked not available."""
+    """100 Hz yaw rates from T0_S; one marked not available."""
     out = []
     for k in range(int(YAW_SECONDS * 100)):
         msg = Imu()
         msg.header.stamp = stamp(T0_S + k / 100.0).to_msg()
         msg.header.frame_id = 'base_link'
         msg.orientation_covariance[0] = -1.0
-        msg.angular_velocity.z = 0.15 * np.sin(2 * np.pi * 0.25 * k / 100.0)
+        msg.angular_velocity.z = yaw_rate(k / 100.0)
         if k == 50:
             msg.angular_velocity_covariance[0] = -1.0
         out.append(msg)
     return out
 
 
+def angle_messages() -> list[SteeringWheelAngle]:
+    """100 Hz steering wheel angles (rad, counter-clockwise positive) of the same path,
+    ratio * atan(L r / v) with the default ratio and wheelbase; one J1939 'error'."""
+    steering = load_pipeline_config(default_parameters_file()).steering
+    out = []
+    for k in range(int(YAW_SECONDS * 100)):
+        msg = SteeringWheelAngle(source_address=0x0B)
+        msg.header.stamp = stamp(T0_S + k / 100.0).to_msg()
+        msg.angle = steering.steering_ratio * np.arctan(
+            steering.wheelbase_m * yaw_rate(k / 100.0) / SPEED_MPS)
+        if k == 50:
+            msg.status, msg.angle = SteeringWheelAngle.STATUS_ERROR, float('nan')
+        out.append(msg)
+    return out
+
+
+def usable(msg: Imu | SteeringWheelAngle) -> float:
+    """The value the node takes from a message (NaN: not usable)."""
+    if isinstance(msg, Imu):
+        return msg.angular_velocity.z if msg.angular_velocity_covariance[0] != -1.0 \
+            else float('nan')
+    return msg.angle if msg.status == SteeringWheelAngle.STATUS_OK else float('nan')
+
+
+SOURCES = {'yaw_rate': ('/vehicle/imu', Imu, imu_messages),
+           'steering_angle': ('/vehicle/steering_wheel_angle', SteeringWheelAngle,
+                              angle_messages)}
+
+
 def sample_batches() -> list[WheelSamples]:
     rng = np.random.default_rng(3)
     n = int(SAMPLE_SECONDS * RATE_HZ)
     t = np.arange(n) / RATE_HZ
-    yaw = 0.15 * np.sin(2 * np.pi * 0.25 * t)
+    yaw = yaw_rate(t)
     force = 1275.0 * (1.0 + 20.0 * yaw / SPEED_MPS) + rng.normal(0.0, 15.0, n)
     accel = SPEED_MPS * yaw + rng.normal(0.0, 0.3, n)
     out = []
@@ -79,22 +117,23 @@ def sample_batches() -> list[WheelSamples]:
     return out
 
 
-def expected(imus: list[Imu], batches: list[WheelSamples]) -> tuple[np.ndarray, np.ndarray]:
+def expected(source: str, inputs: list, batches: list[WheelSamples]
+             ) -> tuple[np.ndarray, np.ndarray]:
     config = load_pipeline_config(default_parameters_file())
-    config = replace(config, steering=replace(config.steering, curvature_source='yaw_rate'))
-    track = YawRateTrack(config.steering.yaw_rate_max_age_s)
-    for msg in imus:
-        usable = msg.angular_velocity_covariance[0] != -1.0
-        track.add(seconds(msg.header.stamp), msg.angular_velocity.z if usable else float('nan'))
+    config = replace(config, steering=replace(config.steering, curvature_source=source))
+    track = SignalTrack(config.steering.signal_max_age_s())
+    for msg in inputs:
+        track.add(seconds(msg.header.stamp), usable(msg))
     stage = SteeringStage(config)
     forces, flags = [], []
     for msg in batches:
-        yaw = track.sample(seconds(msg.header.stamp) + np.arange(BATCH) / RATE_HZ)
-        yaw = yaw.yaw_rate_radps
+        signal = track.sample(seconds(msg.header.stamp) + np.arange(BATCH) / RATE_HZ).value
+        key = 'yaw_rate_radps' if source == 'yaw_rate' else 'steering_angle_rad'
         force, flag = stage.process(np.asarray(msg.lateral_force),
                                     np.asarray(msg.lateral_acceleration),
                                     np.asarray(msg.vertical_acceleration),
-                                    np.asarray(msg.speed), np.zeros(BATCH, np.uint8), yaw)
+                                    np.asarray(msg.speed), np.zeros(BATCH, np.uint8),
+                                    **{key: signal})
         forces.append(force)
         flags.append(flag)
     return np.concatenate(forces), np.concatenate(flags)
@@ -109,30 +148,33 @@ def values(status: DiagnosticStatus) -> dict[str, str]:
     return {v.key: v.value for v in status.values}
 
 
-def test_the_node_takes_the_fresh_yaw_rate_and_falls_back_to_the_accelerometer():
-    imus, batches = imu_messages(), sample_batches()
+@pytest.mark.parametrize('source', list(SOURCES))
+def test_the_node_takes_the_fresh_source_and_falls_back_to_the_accelerometer(source):
+    topic, message_type, make_inputs = SOURCES[source]
+    label = source.replace('_', ' ')
+    inputs, batches = make_inputs(), sample_batches()
     proc = start('friction_sensing', 'steering_compensation_node', '--ros-args',
-                 '-p', 'curvature_source:=yaw_rate', '-p', 'reliable:=true',
+                 '-p', f'curvature_source:={source}', '-p', 'reliable:=true',
                  '-p', 'diagnostics_period_s:=0.2')
     try:
-        with TopicProbe('steering_yaw_probe') as probe:
+        with TopicProbe(f'steering_{source}_probe') as probe:
             probe.record('/friction_wheel/compensated', WheelSamples, RELIABLE)
             probe.record('/diagnostics', DiagnosticArray, 50)
-            imu_pub = probe.publisher('/vehicle/imu', Imu, RELIABLE)
+            input_pub = probe.publisher(topic, message_type, RELIABLE)
             samples_pub = probe.publisher('/friction_wheel/samples', WheelSamples, RELIABLE)
-            assert probe.wait_for(lambda: imu_pub.get_subscription_count() >= 1
+            assert probe.wait_for(lambda: input_pub.get_subscription_count() >= 1
                                   and samples_pub.get_subscription_count() >= 1, 30)
-            for msg in imus:
-                imu_pub.publish(msg)
+            for msg in inputs:
+                input_pub.publish(msg)
             assert probe.wait_for(lambda: any(
-                values(s)['yaw_rate_messages'] == str(len(imus))
-                for s in curvature_statuses(probe)), 20), 'the yaw rates never all arrived'
+                values(s)[f'{source}_messages'] == str(len(inputs))
+                for s in curvature_statuses(probe)), 20), f'the {label}s never all arrived'
             for msg in batches:
                 samples_pub.publish(msg)
             assert probe.wait_for(lambda: len(probe.messages('/friction_wheel/compensated'))
                                   == len(batches), 30)
             assert probe.wait_for(lambda: curvature_statuses(probe)[-1].message
-                                  == 'lateral accelerometer: yaw rate stale or missing', 10)
+                                  == f'lateral accelerometer: {label} stale or missing', 10)
             statuses = curvature_statuses(probe)
             assert proc.poll() is None
     finally:
@@ -141,12 +183,13 @@ def test_the_node_takes_the_fresh_yaw_rate_and_falls_back_to_the_accelerometer()
     received = probe.messages('/friction_wheel/compensated')
     force = np.concatenate([np.asarray(m.lateral_force) for m in received])
     flags = np.concatenate([np.asarray(m.flags, np.uint8) for m in received])
-    want_force, want_flags = expected(imus, batches)
+    want_force, want_flags = expected(source, inputs, batches)
     np.testing.assert_array_equal(force, want_force)
     np.testing.assert_array_equal(flags, want_flags)
     last = statuses[-1]
     assert last.level == DiagnosticStatus.WARN
-    assert values(last)['configured_source'] == 'yaw_rate'
-    assert values(last)['yaw_rate_not_usable'] == '1'
-    shares = [float(values(s)['share_from_yaw_rate']) for s in statuses]
-    assert max(shares) > 0.0, 'no report saw the yaw rate in use'
+    assert last.hardware_id == topic.lstrip('/')
+    assert values(last)['configured_source'] == source
+    assert values(last)[f'{source}_not_usable'] == '1'
+    shares = [float(values(s)[f'share_from_{source}']) for s in statuses]
+    assert max(shares) > 0.0, f'no report saw the {label} in use'

@@ -310,6 +310,8 @@ def _truck(fields: _Fields) -> TruckResponse:
             "roll_gradient_rad_per_mps2", default.roll_gradient_rad_per_mps2, minimum=0.0),
         roll_hz=truck.number("roll_hz", default.roll_hz, positive=True),
         roll_damping=truck.number("roll_damping", default.roll_damping, positive=True),
+        wheelbase_m=truck.number("wheelbase_m", default.wheelbase_m, positive=True),
+        steering_ratio=truck.number("steering_ratio", default.steering_ratio, positive=True),
     )
     truck.finish()
     return response

@@ -124,7 +124,9 @@ class TruckResponse:
     phi = ``roll_gradient_rad_per_mps2`` * a_y through a 2nd-order roll mode of
     ``roll_hz`` and ``roll_damping``, and the lateral accelerometer on the wheel arm, tilted
     with the body, reads g sin(phi) on top of a_y; the gyro does not. A roll gradient of 0
-    (the default) leaves the accelerometer as without this model.
+    (the default) leaves the accelerometer as without this model. The driver's steering
+    wheel angle follows the path through a kinematic bicycle model,
+    ``steering_ratio`` * atan(``wheelbase_m`` * kappa), read at the J1939 resolution.
     """
 
     yaw_response_hz: float = 8.0
@@ -133,6 +135,8 @@ class TruckResponse:
     roll_gradient_rad_per_mps2: float = 0.0
     roll_hz: float = 1.0
     roll_damping: float = 0.3
+    wheelbase_m: float = 5.0
+    steering_ratio: float = 20.0
 
 
 @dataclass(frozen=True)

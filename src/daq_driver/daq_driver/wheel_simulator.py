@@ -26,6 +26,7 @@ from daq_driver.vehicle_motion import VehicleMotion
 from snowplow_runtime.units import STANDARD_GRAVITY_MPS2, mph_to_mps
 
 ISO_REFERENCE_WAVENUMBER = 0.1  # n0 of ISO 8608, cycles per metre
+STEERING_ANGLE_RESOLUTION_RAD = 1.0 / 1024.0  # SPN 1807's step (SAE J1939-71)
 
 # Fig. 1.8: the smoothed force and vertical acceleration are *inversely* correlated.
 # Newton's law puts the wheel's upward acceleration in phase with the normal-force
@@ -93,7 +94,8 @@ class WheelParameters:
 @dataclass(frozen=True)
 class SimBatch:
     """One batch of simulated DAQ channels plus ground truth (``mu_true``, ``position_m``,
-    ``normal_force_n``) and the truck's yaw-rate gyro (rad/s, positive left, REP-103)."""
+    ``normal_force_n``), the truck's yaw-rate gyro (rad/s, positive left, REP-103) and its
+    steering wheel angle (rad, counter-clockwise positive)."""
 
     time_s: np.ndarray
     lateral_force_n: np.ndarray
@@ -104,6 +106,7 @@ class SimBatch:
     position_m: np.ndarray
     normal_force_n: np.ndarray
     yaw_rate_radps: np.ndarray
+    steering_wheel_angle_rad: np.ndarray
 
     def __len__(self) -> int:
         return len(self.time_s)
@@ -383,8 +386,12 @@ class WheelSimulator:
             vertical = vertical + p.vertical_accel_bias_mps2
         yaw_rate = (self._yaw_response(v * slip_curvature)
                     + truck.gyro_noise_std_radps * self._normals("gyro", n))
+        steering = truck.steering_ratio * np.arctan(truck.wheelbase_m * slip_curvature)
+        steering = np.round(steering / STEERING_ANGLE_RESOLUTION_RAD) \
+            * STEERING_ANGLE_RESOLUTION_RAD
         time = np.arange(i0, i0 + n) / fs
-        return SimBatch(time, force, lateral, vertical, v, mu, x, normal_force, yaw_rate)
+        return SimBatch(time, force, lateral, vertical, v, mu, x, normal_force, yaw_rate,
+                        steering)
 
     def _lateral_force(
         self,

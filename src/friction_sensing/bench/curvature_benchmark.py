@@ -1,8 +1,10 @@
-"""Steering compensation by the lateral accelerometer against the yaw rate (report §2.2).
+"""Steering compensation by the lateral accelerometer against the yaw rate and the steering
+wheel angle (report §2.2).
 
 On the daq_driver simulator's truck with body roll (``TruckResponse``: the lateral
-accelerometer tilts with the body, the yaw-rate gyro does not), prints for each variant
-of the steering stage:
+accelerometer tilts with the body, the yaw-rate gyro and the steering wheel do not),
+prints for each variant of the steering stage (``--only TEXT``: those whose name holds
+TEXT):
 
 1. ``false``: false low-friction decisions per hour of dry driving (long_dry_drive: lane
    changes, curves, speed changes, bumps) at 10 and 20 mph, and the share of valid time;
@@ -37,6 +39,8 @@ from friction_sensing.pipeline_config import PipelineConfig
 
 SPEEDS_MPH = (10, 20)
 DELAY_SPEEDS_MPH = (10, 20, 30, 40, 50)
+CAUSES_VARIANT = 'yaw rate, F / (1 + k r / v), k0'
+"""The variant of the ``causes`` section (the start of its name)."""
 TRUCK = TruckResponse(roll_gradient_rad_per_mps2=0.009)
 """About 5 degrees of body roll per g, a loaded heavy truck."""
 
@@ -62,6 +66,8 @@ def variants(config: PipelineConfig) -> dict[str, PipelineConfig]:
         'yaw rate, F / (1 + k r / v), k learned from 0': steering(**curvature),
         f'yaw rate, F / (1 + k r / v), k0 = {k:.1f} m': steering(**curvature,
                                                                  initial_gain_m=k),
+        f'steering angle, F / (1 + k kappa), k0 = {k:.1f} m': steering(
+            **curvature | {'curvature_source': 'steering_angle'}, initial_gain_m=k),
         f'... k0 = {k:.1f} m, no steering gate': steering(**curvature, initial_gain_m=k,
                                                           gate_relative=0.0),
     }
@@ -139,10 +145,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--quick', action='store_true', help='10 min per seed, 5 seeds')
     parser.add_argument('--params-file', type=Path, default=fb.DEFAULT_PARAMS)
     parser.add_argument('--sections', default='false,delay,causes')
+    parser.add_argument('--only', help='the variants whose name contains this text')
     args = parser.parse_args(argv)
     sections = set(args.sections.split(','))
     config = fb.load_pipeline_config(args.params_file)
-    configs = variants(config)
+    configs = {name: variant for name, variant in variants(config).items()
+               if args.only is None or args.only in name}
     duration_s = 600.0 if args.quick else 3600.0
     seeds = 1 if args.quick else 2
     started = time.perf_counter()
@@ -155,8 +163,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if 'delay' in sections:
         delay_table(configs, 5 if args.quick else 20, DELAY_SPEEDS_MPH)
     if 'causes' in sections:
-        name = list(configs)[-2]  # the yaw rate with the truck's k and the steering gate
-        causes_table(name, configs[name], seeds, duration_s)
+        # the yaw rate with the truck's k and the steering gate, if selected
+        name = next((name for name in configs if name.startswith(CAUSES_VARIANT)), None)
+        if name is not None:
+            causes_table(name, configs[name], seeds, duration_s)
     print(f'\nbenchmark time {time.perf_counter() - started:.0f} s')
     return 0
 

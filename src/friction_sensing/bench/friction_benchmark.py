@@ -112,7 +112,8 @@ def at_speed(sc: Scenario, mph: float) -> Scenario:
 
 def run_pipeline(config: PipelineConfig, sim: SimBatch, batch: int = BATCH):
     """Run FrictionPipeline over a simulated run in batches; concatenated arrays (the
-    simulated yaw rate is used with ``steering.curvature_source: yaw_rate`` only)."""
+    simulated yaw rate and steering wheel angle are used with ``steering.curvature_source:
+    yaw_rate`` and ``steering_angle`` only)."""
     pipeline = FrictionPipeline(config)
     parts = []
     for start in range(0, len(sim), batch):
@@ -124,6 +125,7 @@ def run_pipeline(config: PipelineConfig, sim: SimBatch, batch: int = BATCH):
                 sim.vertical_accel_mps2[s],
                 sim.speed_mps[s],
                 yaw_rate_radps=sim.yaw_rate_radps[s],
+                steering_angle_rad=sim.steering_wheel_angle_rad[s],
             )
         )
     return _Joined(

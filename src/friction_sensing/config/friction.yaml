@@ -97,8 +97,14 @@ steering_compensation_node:
                                       #     2.2) | yaw_rate (r * v = kappa * v^2 from
                                       #     sensor_msgs/Imu on vehicle/imu, remappable; body
                                       #     roll and sway do not reach it; the accelerometer
-                                      #     where r is stale)
+                                      #     where r is stale) | steering_angle (kappa * v^2,
+                                      #     kappa = tan((angle - offset) / ratio) / wheelbase
+                                      #     from vehicle/steering_wheel_angle, status OK only)
     yaw_rate_max_age_s: 0.1           # [s] a yaw rate older than this at a sample is not used
+    steering_angle_max_age_s: 0.1     # [s] the same for the steering wheel angle (<= 1)
+    steering_ratio: 20.0              # [-] steering wheel to road wheel angle (5 .. 40)
+    wheelbase_m: 5.0                  # [m] kinematic bicycle model's wheelbase (2 .. 10)
+    steering_angle_offset_rad: 0.0    # [rad] steering wheel angle read when straight (+-1)
     update_period_s: 0.02             # [s] lag/scale update period (section 1.4.3 allows)
     gate_force_n: 130.0               # [N] additive: force not good while |correction| >
                                       #     this (strong steering transient; the accelerometer

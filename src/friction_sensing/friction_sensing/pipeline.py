@@ -24,6 +24,7 @@ from friction_sensing.errors import InputDataError
 from friction_sensing.friction import FrictionEstimator
 from friction_sensing.fused import FusedFilter
 from friction_sensing.hann_mean import HannMovingMean
+from friction_sensing.kinematic_steering import path_curvature
 from friction_sensing.low_speed import LowSpeedSmoother
 from friction_sensing.pipeline_config import FilterConfig, PipelineConfig
 from friction_sensing.quadratic_mean import BiasedQuadraticMeanFilter
@@ -163,8 +164,10 @@ class SteeringStage:
     With ``steering.enabled`` false the force and the flags pass through unchanged.
     Negative lags (``steering.lag_min_s < 0``) delay the compensated force, and its
     flags with it, by ``output_delay`` samples. With ``steering.curvature_source:
-    yaw_rate`` a given yaw rate replaces the accelerometer where it is usable;
-    ``yaw_samples`` of the ``samples`` output so far took their correction from it.
+    yaw_rate`` a given yaw rate replaces the accelerometer where it is usable, with
+    ``steering_angle`` the kinematic yaw rate kappa * v of a given steering wheel angle
+    (``kinematic_steering``); ``yaw_samples`` of the ``samples`` output so far took their
+    correction from it.
     """
 
     def __init__(self, config: PipelineConfig) -> None:
@@ -188,10 +191,13 @@ class SteeringStage:
         flags: np.ndarray | None,
         yaw_rate_radps: np.ndarray | None = None,
         yaw_good: np.ndarray | None = None,
+        steering_angle_rad: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """(compensated force [N], flags | FLAG_UNCOMPENSATED where it is not good); the
         vertical acceleration feeds ``steering.cross_axis_removal``; the yaw rate
-        [rad/s, positive left] is used where finite, `yaw_good` and the speed good."""
+        [rad/s, positive left] or the steering wheel angle [rad, counter-clockwise
+        positive], per ``steering.curvature_source``, is used where finite, `yaw_good`
+        (for either) and the speed good."""
         force = as_batch('lateral_force_n', lateral_force_n)
         n = force.shape[0]
         lateral = as_batch('lateral_accel_mps2', lateral_accel_mps2, n)
@@ -200,11 +206,19 @@ class SteeringStage:
         bits = as_flags('flags', flags, n)
         if self._compensator is None:
             return force.copy(), bits.copy()
+        steering = self.config.steering
         force_good = good_samples(force, (bits & BAD_SAMPLE_FLAGS) == 0)
         channels_good = (bits & BAD_CHANNEL_FLAGS) == 0
         accel_good = good_samples(lateral, channels_good)
         vertical_good = good_samples(vertical, channels_good)
         yaw = None
+        if steering.curvature_source == 'steering_angle':
+            yaw_rate_radps = None
+            if steering_angle_rad is not None:
+                yaw_rate_radps = speed * path_curvature(
+                    as_batch('steering_angle_rad', steering_angle_rad, n),
+                    steering.steering_ratio, steering.wheelbase_m,
+                    steering.steering_angle_offset_rad)
         if yaw_rate_radps is not None:
             yaw = as_batch('yaw_rate_radps', yaw_rate_radps, n)
             yaw_good = good_samples(yaw, yaw_good) & good_samples(speed, channels_good)
@@ -311,12 +325,15 @@ class FrictionPipeline:
         speed_mps: np.ndarray,
         flags: np.ndarray | None = None,
         yaw_rate_radps: np.ndarray | None = None,
+        steering_angle_rad: np.ndarray | None = None,
     ) -> PipelineOutput:
         """Process one batch of equally long per-sample arrays (the yaw rate [rad/s] is
-        used with ``steering.curvature_source: yaw_rate`` only)."""
+        used with ``steering.curvature_source: yaw_rate`` only, the steering wheel angle
+        [rad] with ``steering_angle`` only)."""
         force, bits = self.steering.process(lateral_force_n, lateral_accel_mps2,
                                             vertical_accel_mps2, speed_mps, flags,
-                                            yaw_rate_radps)
+                                            yaw_rate_radps,
+                                            steering_angle_rad=steering_angle_rad)
         estimate = self.estimation.process(force, vertical_accel_mps2, speed_mps, bits)
         detection = self.detection.process(
             estimate.filtered_force_n / self.config.friction.normal_force_n,

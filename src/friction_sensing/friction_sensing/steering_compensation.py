@@ -11,8 +11,9 @@ divides instead: F / (1 + k a(t − d) / v²), k regressed from the log of the f
 Manoeuvre gate: where the correction |s · a| (or |k a / v²|) exceeds ``gate_force_n``
 (``gate_relative``), for ``gate_hold_s`` after and below ``gate_below_speed_mps``, the
 samples are returned as not good. Negative lags delay the output by −``lag_min`` samples.
-The lateral demand is the accelerometer's or, with ``curvature_source: yaw_rate``, r * v
-from the yaw rate where it is usable (``steering_signals``); ``from_yaw`` tells which one
+The lateral demand is the accelerometer's or, with ``curvature_source: yaw_rate`` (or
+``steering_angle``), r * v from the yaw rate (measured, or the steering angle's kinematic
+one) where it is usable (``steering_signals``); ``from_yaw`` tells which one
 each output sample's correction was taken from. Why these choices:
 docs/design/friction_sensing.md and docs/design/curvature_compensation.md.
 """
@@ -56,7 +57,8 @@ class SteeringCompensator:
         self._signal_delay = DelayLine(int(self._taps[-1]), fill_with_first=True)
         self._regressor_delay = DelayLine(int(self._taps[-1]), fill_with_first=True)
         self._source_delay = (
-            DelayLine(int(self._taps[-1])) if config.curvature_source == 'yaw_rate' else None
+            DelayLine(int(self._taps[-1])) if config.curvature_source != 'lateral_accel'
+            else None
         )
         channels = 2 + 3 * len(self._lags)
         update_rate_hz = sample_rate_hz / self._period

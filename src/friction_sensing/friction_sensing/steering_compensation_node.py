@@ -6,9 +6,11 @@ lateral demand from the lateral force (`SteeringStage`) and republishes the batc
 applied. Every other field is passed on unchanged. The demand is the lateral
 acceleration or, with `curvature_source: yaw_rate`, r * v from the yaw rate of
 `sensor_msgs/Imu` on `vehicle/imu` (angular_velocity.z; remap it to any IMU driver's
-topic), where that is at most `yaw_rate_max_age_s` old (`YawRateTrack`); once a yaw rate
-is configured, the source in use in the latest batch and the share of the samples since
-the last report that took the yaw rate are reported on /diagnostics.
+topic), with `steering_angle`, kappa * v^2 from `friction_msgs/SteeringWheelAngle` on
+`vehicle/steering_wheel_angle` (status OK only), where that signal is at most its
+`*_max_age_s` old (`SignalTrack`); once such a source is configured, the source in use in
+the latest batch and the share of the samples since the last report that took it are
+reported on /diagnostics.
 """
 
 from __future__ import annotations
@@ -16,90 +18,136 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from sensor_msgs.msg import Imu
 
-from friction_msgs.msg import WheelSamples
+from friction_msgs.msg import SteeringWheelAngle, WheelSamples
 from friction_sensing.errors import ConfigError
 from friction_sensing.node_support import PipelineStageNode, unusable_count
 from friction_sensing.pipeline import SteeringStage
-from friction_sensing.steering_config import CURVATURE_SOURCES, MAX_YAW_RATE_AGE_S
-from friction_sensing.yaw_rate_track import YawRateTrack
+from friction_sensing.signal_track import SignalTrack
+from friction_sensing.steering_config import (
+    CURVATURE_SOURCES,
+    KINEMATIC_RANGES,
+    MAX_SIGNAL_AGE_S,
+)
 from snowplow_runtime.diagnostics import OK, WARN
 from snowplow_runtime.node_main import run_node
 
-YAW_RATE_TOPIC = 'vehicle/imu'
+TOPICS = {'yaw_rate': 'vehicle/imu', 'steering_angle': 'vehicle/steering_wheel_angle'}
+"""Topic of each curvature source other than the accelerometer."""
+LABELS = {'yaw_rate': 'yaw rate', 'steering_angle': 'steering angle'}
+_AGE_RANGE = [FloatingPointRange(from_value=0.001, to_value=MAX_SIGNAL_AGE_S)]
 DESCRIPTORS = {
     'curvature_source': ParameterDescriptor(
         description='lateral demand of the steering compensation: lateral_accel (the '
-                    'accelerometer) or yaw_rate (r * v from sensor_msgs/Imu on '
-                    f'{YAW_RATE_TOPIC}, the accelerometer where r is stale)',
+                    'accelerometer), yaw_rate (r * v from sensor_msgs/Imu on '
+                    f'{TOPICS["yaw_rate"]}) or steering_angle (kappa * v^2 from '
+                    f'friction_msgs/SteeringWheelAngle on {TOPICS["steering_angle"]}); the '
+                    'accelerometer where that signal is stale',
         additional_constraints=' | '.join(CURVATURE_SOURCES)),
     'yaw_rate_max_age_s': ParameterDescriptor(
         description='s: a yaw rate older than this at a sample is not used',
-        floating_point_range=[FloatingPointRange(from_value=0.001,
-                                                 to_value=MAX_YAW_RATE_AGE_S)]),
+        floating_point_range=_AGE_RANGE),
+    'steering_angle_max_age_s': ParameterDescriptor(
+        description='s: a steering wheel angle older than this at a sample is not used',
+        floating_point_range=_AGE_RANGE),
+    **{name: ParameterDescriptor(description=description, floating_point_range=[
+        FloatingPointRange(from_value=KINEMATIC_RANGES[name][0],
+                           to_value=KINEMATIC_RANGES[name][1])])
+       for name, description in (
+           ('steering_ratio', 'steering wheel to road wheel angle ratio (kinematic model)'),
+           ('wheelbase_m', 'm: wheelbase of the kinematic bicycle model'),
+           ('steering_angle_offset_rad', 'rad: steering wheel angle reading when straight'))},
 }
 
 
 class SteeringCompensationNode(PipelineStageNode):
-    """friction_wheel/samples (+ vehicle/imu) -> friction_wheel/compensated."""
+    """friction_wheel/samples (+ vehicle/imu or vehicle/steering_wheel_angle) ->
+    friction_wheel/compensated."""
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('steering_compensation_node', SteeringStage,
                          descriptors=DESCRIPTORS, **kwargs)
-        self._yaw = YawRateTrack(self.config.steering.yaw_rate_max_age_s)
-        self._yaw_messages = 0
-        self._yaw_unusable = 0
-        self._period = [0, 0]   # samples, of which from the yaw rate, since the last report
+        steering = self.config.steering
+        self._tracks = {'yaw_rate': SignalTrack(steering.yaw_rate_max_age_s),
+                        'steering_angle': SignalTrack(steering.steering_angle_max_age_s)}
+        self._messages = dict.fromkeys(TOPICS, 0)
+        self._unusable = dict.fromkeys(TOPICS, 0)
+        self._period = [0, 0]   # samples, of which from the source, since the last report
         self._last_batch = (0, 0)  # the same for the latest batch
-        self._age_s = math.nan  # age of the newest yaw rate at the end of the last batch
-        self._imu_subscription = None
+        self._age_s = math.nan  # age of the source's newest value at the end of the last batch
+        self._source_subscriptions: dict[str, Any] = {}
+        self._reported = None  # the source whose figures /diagnostics reports
         self._pub = self.create_publisher(WheelSamples, 'friction_wheel/compensated',
                                           self.stream_qos)
         self.create_subscription(WheelSamples, 'friction_wheel/samples', self._on_samples,
                                  self.stream_qos)
-        self._subscribe_yaw_rate()
+        self._subscribe_source()
 
-    def _wants_yaw_rate(self) -> bool:
+    def _wanted_source(self) -> str | None:
+        """The configured curvature source other than the accelerometer, or None."""
         steering = self.config.steering
-        return steering.enabled and steering.curvature_source == 'yaw_rate'
+        return steering.curvature_source if steering.enabled \
+            and steering.curvature_source in TOPICS else None
 
-    def _subscribe_yaw_rate(self) -> None:
-        if self._imu_subscription is None and self._wants_yaw_rate():
-            self._imu_subscription = self.create_subscription(
-                Imu, YAW_RATE_TOPIC, self._on_imu, self.stream_qos)
+    def _subscribe_source(self) -> None:
+        source = self._wanted_source()
+        if source is None:
+            return
+        self._reported = source
+        if source not in self._source_subscriptions:
+            message, callback = {'yaw_rate': (Imu, self._on_imu),
+                                 'steering_angle': (SteeringWheelAngle, self._on_angle)}[source]
+            self._source_subscriptions[source] = self.create_subscription(
+                message, TOPICS[source], callback, self.stream_qos)
 
     def on_stage_restart(self, reason: str) -> None:
-        self._yaw.max_age_s = self.config.steering.yaw_rate_max_age_s
-        self._subscribe_yaw_rate()
+        steering = self.config.steering
+        self._tracks['yaw_rate'].max_age_s = steering.yaw_rate_max_age_s
+        self._tracks['steering_angle'].max_age_s = steering.steering_angle_max_age_s
+        self._subscribe_source()
+
+    def _add(self, source: str, stamp: TimeMsg, value: float, usable: bool) -> None:
+        """One value of `source`, NaN unless `usable` and finite."""
+        if not usable or not math.isfinite(value):
+            value = math.nan
+            self._unusable[source] += 1
+        self._messages[source] += 1
+        self._tracks[source].add(stamp.sec + stamp.nanosec * 1e-9, value)
 
     def _on_imu(self, msg: Imu) -> None:
         """angular_velocity.z [rad/s, positive left]; covariance[0] = -1: not given."""
-        rate = msg.angular_velocity.z
-        if msg.angular_velocity_covariance[0] == -1.0 or not math.isfinite(rate):
-            rate = math.nan
-            self._yaw_unusable += 1
-        self._yaw_messages += 1
-        self._yaw.add(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, rate)
+        self._add('yaw_rate', msg.header.stamp, msg.angular_velocity.z,
+                  msg.angular_velocity_covariance[0] != -1.0)
+
+    def _on_angle(self, msg: SteeringWheelAngle) -> None:
+        """angle [rad, counter-clockwise positive]; any status but OK: not usable."""
+        self._add('steering_angle', msg.header.stamp, msg.angle,
+                  msg.status == SteeringWheelAngle.STATUS_OK)
 
     def _on_samples(self, msg: WheelSamples) -> None:
         flags_in = np.asarray(msg.flags, np.uint8)
         count = len(msg.lateral_force)
         self.track(msg.first_sequence, count, unusable_count(flags_in), msg.header.stamp)
-        yaw = None
-        if self._wants_yaw_rate():
+        signal = None
+        source = self._wanted_source()
+        if source is not None:
+            track = self._tracks[source]
             start = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
             times = start + np.arange(count) / msg.sample_rate
-            yaw = self._yaw.sample(times).yaw_rate_radps
-            newest = self._yaw.newest_stamp_s
+            signal = track.sample(times).value
+            newest = track.newest_stamp_s
             self._age_s = math.nan if newest is None or not count else times[-1] - newest
         used = self.stage.yaw_samples
         force, flags = self.timed(lambda: self.stage.process(
             np.asarray(msg.lateral_force), np.asarray(msg.lateral_acceleration),
-            np.asarray(msg.vertical_acceleration), np.asarray(msg.speed), flags_in, yaw))
+            np.asarray(msg.vertical_acceleration), np.asarray(msg.speed), flags_in,
+            signal if source == 'yaw_rate' else None,
+            steering_angle_rad=signal if source == 'steering_angle' else None))
         self._last_batch = (count, max(0, self.stage.yaw_samples - used))
         self._period[0] += count
         self._period[1] += self._last_batch[1]
@@ -108,35 +156,38 @@ class SteeringCompensationNode(PipelineStageNode):
         self._pub.publish(msg)
 
     def extra_statuses(self) -> list[DiagnosticStatus]:
-        """The curvature source, once a yaw rate was configured (module docstring)."""
-        samples, from_yaw = self._period
+        """The curvature source, once one was configured (module docstring)."""
+        samples, from_source = self._period
         self._period = [0, 0]
-        if self._imu_subscription is None:
+        source = self._reported
+        if source is None:
             return []
-        share = from_yaw / samples if samples else 0.0
+        label = LABELS[source]
+        share = from_source / samples if samples else 0.0
         configured = self.config.steering.curvature_source if self.config.steering.enabled \
             else 'none (steering.enabled false)'
-        last_count, last_from_yaw = self._last_batch
-        if not self._wants_yaw_rate():
+        last_count, last_from_source = self._last_batch
+        if self._wanted_source() is None:
             level, message = OK, 'lateral accelerometer (configured)'
         elif not last_count:
             level, message = WARN, 'no samples yet'
-        elif last_from_yaw == last_count:
-            level, message = OK, 'yaw rate'
-        elif last_from_yaw:
-            level, message = WARN, 'yaw rate, lateral accelerometer where it was stale'
+        elif last_from_source == last_count:
+            level, message = OK, label
+        elif last_from_source:
+            level, message = WARN, f'{label}, lateral accelerometer where it was stale'
         else:
-            level, message = WARN, 'lateral accelerometer: yaw rate stale or missing'
+            level, message = WARN, f'lateral accelerometer: {label} stale or missing'
+        track = self._tracks[source]
         values = {
             'configured_source': configured,
-            'share_from_yaw_rate': f'{share:.3f}',
-            'yaw_rate_age_s': f'{self._age_s:.3f}',
-            'yaw_rate_max_age_s': self._yaw.max_age_s,
-            'yaw_rate_messages': self._yaw_messages,
-            'yaw_rate_not_usable': self._yaw_unusable,
-            'yaw_rate_restarts': self._yaw.restarts,
+            f'share_from_{source}': f'{share:.3f}',
+            f'{source}_age_s': f'{self._age_s:.3f}',
+            f'{source}_max_age_s': track.max_age_s,
+            f'{source}_messages': self._messages[source],
+            f'{source}_not_usable': self._unusable[source],
+            f'{source}_restarts': track.restarts,
         }
-        return [self.diagnostics.status('curvature source', level, message, YAW_RATE_TOPIC,
+        return [self.diagnostics.status('curvature source', level, message, TOPICS[source],
                                         values)]
 
 

@@ -1,6 +1,7 @@
 """Parameters of the steering compensation (report §2.2): the lag search, the scale's
 adaptation, the manoeuvre gate, the optional signal path (``steering_signals``) and the
-source of the lateral demand (the lateral accelerometer, or the yaw rate r as r * v)."""
+source of the lateral demand (the lateral accelerometer, the yaw rate r as r * v, or the
+steering wheel angle as kappa * v^2, ``kinematic_steering``)."""
 
 from dataclasses import dataclass
 
@@ -9,6 +10,7 @@ import numpy as np
 from friction_sensing.errors import ConfigError
 from friction_sensing.validation import (
     require_choice,
+    require_in_range,
     require_int,
     require_non_negative,
     require_not_below,
@@ -52,6 +54,10 @@ class SteeringCompensationConfig:
     cross_axis_time_constant_s: float = 60.0
     curvature_source: str = 'lateral_accel'
     yaw_rate_max_age_s: float = 0.1
+    steering_angle_max_age_s: float = 0.1
+    steering_ratio: float = 20.0
+    wheelbase_m: float = 5.0
+    steering_angle_offset_rad: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.enabled, bool):
@@ -105,11 +111,20 @@ class SteeringCompensationConfig:
             'steering.cross_axis_time_constant_s', self.cross_axis_time_constant_s
         )
         require_choice('steering.curvature_source', self.curvature_source, CURVATURE_SOURCES)
-        age = require_positive('steering.yaw_rate_max_age_s', self.yaw_rate_max_age_s)
-        if age > MAX_YAW_RATE_AGE_S:
-            raise ConfigError(
-                f'steering.yaw_rate_max_age_s = {age} must be at most {MAX_YAW_RATE_AGE_S}'
-            )
+        for name in ('yaw_rate_max_age_s', 'steering_angle_max_age_s'):
+            age = require_positive(f'steering.{name}', getattr(self, name))
+            if age > MAX_SIGNAL_AGE_S:
+                raise ConfigError(
+                    f'steering.{name} = {age} must be at most {MAX_SIGNAL_AGE_S}'
+                )
+        for name, (low, high) in KINEMATIC_RANGES.items():
+            require_in_range(f'steering.{name}', getattr(self, name), low, high)
+
+    def signal_max_age_s(self) -> float:
+        """Age limit [s] of the configured curvature source's samples."""
+        if self.curvature_source == 'steering_angle':
+            return self.steering_angle_max_age_s
+        return self.yaw_rate_max_age_s
 
     def initial_scale(self) -> float:
         """s0 of the additive model [N/(m/s^2)] or k0 of the relative one [m]."""
@@ -134,8 +149,16 @@ class SteeringCompensationConfig:
 MODELS = ('additive', 'relative')
 """``steering.model``: force minus s * a (section 2.2), or force / (1 + k * a / v^2)."""
 
-CURVATURE_SOURCES = ('lateral_accel', 'yaw_rate')
+CURVATURE_SOURCES = ('lateral_accel', 'yaw_rate', 'steering_angle')
 """``steering.curvature_source``: the lateral accelerometer alone (section 2.2), or the
-lateral demand r * v = kappa * v^2 from a yaw rate r, the accelerometer where r is stale."""
-MAX_YAW_RATE_AGE_S = 1.0
-"""Upper bound of ``steering.yaw_rate_max_age_s``: an older yaw rate is never used."""
+lateral demand kappa * v^2 from a yaw rate r (r * v) or from the steering wheel angle
+(kinematic bicycle model), the accelerometer where that signal is stale."""
+MAX_SIGNAL_AGE_S = 1.0
+"""Upper bound of ``steering.yaw_rate_max_age_s`` and ``steering_angle_max_age_s``: an
+older sample of the curvature source is never used."""
+KINEMATIC_RANGES = {
+    'steering_ratio': (5.0, 40.0),
+    'wheelbase_m': (2.0, 10.0),
+    'steering_angle_offset_rad': (-1.0, 1.0),
+}
+"""Closed ranges of the kinematic bicycle model's parameters (``kinematic_steering``)."""

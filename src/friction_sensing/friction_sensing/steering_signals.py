@@ -7,7 +7,9 @@ With ``curvature_source: yaw_rate`` the lateral demand is r * v = kappa * v^2 fr
 yaw rate r [rad/s, positive left, REP-103] wherever r and v are usable, through the same
 low-pass and no lead (body roll and sway do not reach it; kappa = r / v below
 ``min_speed_mps`` is taken at that speed); elsewhere it is the accelerometer's, whose
-path keeps running so that the fallback has no start-up transient."""
+path keeps running so that the fallback has no start-up transient. With
+``curvature_source: steering_angle`` r is the kinematic yaw rate kappa * v of the steering
+wheel angle (``kinematic_steering``, converted by ``pipeline.SteeringStage``)."""
 
 from typing import NamedTuple
 
@@ -63,7 +65,7 @@ class SteeringSignals:
         self._speed_hold = LastGoodHold(config.min_speed_mps)
         self._demand_lpf = (
             ButterworthLowPass(lpf, sample_rate_hz)
-            if config.curvature_source == 'yaw_rate' else None
+            if config.curvature_source != 'lateral_accel' else None
         )
         self._cross_axis = None
         if config.cross_axis_removal:
