@@ -30,6 +30,7 @@ CSV_COLUMNS = (
     "speed_mps",
     "mu_true",
     "yaw_rate_radps",
+    "steering_wheel_angle_rad",
 )
 
 
@@ -43,7 +44,8 @@ class BatchWriter(Protocol):
 
 class CsvBatchWriter:
     """CSV with the DAQ channels, the ground-truth friction coefficient (``mu_true``) and
-    the truck's yaw rate (``yaw_rate_radps``)."""
+    the truck's yaw rate (``yaw_rate_radps``) and steering wheel angle
+    (``steering_wheel_angle_rad``)."""
 
     def __init__(self, path: str | Path) -> None:
         self._file: TextIO = open(path, "w", encoding="utf-8")

@@ -206,6 +206,24 @@ def test_the_gyro_reads_the_path_yaw_rate_and_the_accelerometer_the_body_roll() 
     assert extra == pytest.approx(9.80665 * roll * v * v / radius, rel=0.02)
 
 
+def test_the_steering_wheel_follows_the_path_through_the_kinematic_bicycle_model() -> None:
+    # delta_sw = ratio * atan(L / R) in a steady left curve (counter-clockwise: positive),
+    # on the J1939 step; straight ahead it reads 0; roll and the gyro do not reach it.
+    curve = {"type": "curve", "at_distance_m": 300, "radius_m": 200.0, "length_m": 250,
+             "transition_m": 30}
+    sim = dry_drive(30, duration_s=60, manoeuvres=[curve],
+                    truck={"wheelbase_m": 6.0, "steering_ratio": 18.0})
+    rolling = dry_drive(30, duration_s=60, manoeuvres=[curve],
+                        truck={"wheelbase_m": 6.0, "steering_ratio": 18.0,
+                               "roll_gradient_rad_per_mps2": 0.009})
+    arc = (sim.position_m > 340) & (sim.position_m < 560)
+    angle = sim.steering_wheel_angle_rad
+    assert angle[arc] == pytest.approx(18.0 * np.arctan(6.0 / 200.0), abs=1 / 2048)
+    assert (angle[: int(10 * FS)] == 0.0).all()
+    np.testing.assert_array_equal(np.round(angle * 1024), angle * 1024)
+    assert np.array_equal(rolling.steering_wheel_angle_rad, angle)
+
+
 def test_body_roll_overshoots_in_a_lane_change_where_the_yaw_rate_does_not() -> None:
     lane_change = {"type": "lane_change", "at_time_s": 5, "duration_s": 3, "offset_m": 3.6}
     kwargs = {"duration_s": 12, "manoeuvres": [lane_change]}

@@ -10,8 +10,9 @@ optional integer ``flags`` column carries the friction_msgs FLAG_* bits: SATURAT
 NON_FINITE 2 and UNCOMPENSATED 8 make a sample bad, DROPOUT_BEFORE 4 and
 TIME_NOT_INCREASING 16 are informational; an empty flags field counts as SATURATED; empty
 or ``nan`` data fields are bad samples; an optional ``yaw_rate_radps`` column, rad/s positive
-left, feeds ``steering.curvature_source: yaw_rate``, an empty or ``nan`` field falling back
-to the accelerometer; a bag's WheelSamples carry no yaw rate). The run is
+left, feeds ``steering.curvature_source: yaw_rate``, a ``steering_wheel_angle_rad`` column,
+rad counter-clockwise positive, ``steering_angle``, an empty or ``nan`` field falling back
+to the accelerometer; a bag's WheelSamples carry neither). The run is
 ``pipeline.FrictionPipeline``, i.e. exactly the three node stages in sequence. The output
 has one row per input sample: ``time_s, mu, low_friction``, where mu is ``nan`` on samples
 that are not valid (too slow, too many bad force samples, or during start-up) and
@@ -48,6 +49,9 @@ INPUT_COLUMNS = (
 )
 FLAGS_COLUMN = 'flags'
 YAW_RATE_COLUMN = 'yaw_rate_radps'
+STEERING_ANGLE_COLUMN = 'steering_wheel_angle_rad'
+SOURCE_COLUMNS = {'yaw_rate': YAW_RATE_COLUMN, 'steering_angle': STEERING_ANGLE_COLUMN}
+"""The input column of each ``steering.curvature_source`` but the accelerometer."""
 OUTPUT_COLUMNS = ('time_s', 'mu', 'low_friction')
 BAG_SUFFIXES = ('.mcap', '.db3')
 EXIT_USAGE = 2
@@ -92,7 +96,8 @@ def read_input_csv(path: str | Path) -> dict[str, np.ndarray]:
         raise InputDataError(f'input file {path} lacks column(s): {", ".join(missing)}')
     if not body or body.isspace():
         raise InputDataError(f'input file {path} has a header but no samples')
-    wanted = list(INPUT_COLUMNS) + [c for c in (FLAGS_COLUMN, YAW_RATE_COLUMN) if c in names]
+    optional = (FLAGS_COLUMN, *SOURCE_COLUMNS.values())
+    wanted = list(INPUT_COLUMNS) + [c for c in optional if c in names]
     try:
         table = parse_table(body, names, [names.index(c) for c in wanted], first_line=2)
     except InputDataError as error:
@@ -148,6 +153,7 @@ def run_pipeline(
     n = columns['time_s'].shape[0]
     flags = columns.get(FLAGS_COLUMN)
     yaw = columns.get(YAW_RATE_COLUMN)
+    angle = columns.get(STEERING_ANGLE_COLUMN)
     parts = []
     for start in range(0, n, batch_size):
         batch = slice(start, start + batch_size)
@@ -159,6 +165,7 @@ def run_pipeline(
                 columns['speed_mps'][batch],
                 None if flags is None else flags[batch],
                 None if yaw is None else yaw[batch],
+                None if angle is None else angle[batch],
             )
         )
     if not parts:
@@ -251,10 +258,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         config = load_config(args.params_file)
         columns = read_input(args.input, args.topic)
-        if config.steering.curvature_source == 'yaw_rate' and YAW_RATE_COLUMN not in columns:
+        source = config.steering.curvature_source
+        if source in SOURCE_COLUMNS and SOURCE_COLUMNS[source] not in columns:
             sys.stderr.write(
-                f'offline: warning: steering.curvature_source is yaw_rate but the input has '
-                f'no {YAW_RATE_COLUMN} column: the lateral accelerometer is used\n'
+                f'offline: warning: steering.curvature_source is {source} but the input has '
+                f'no {SOURCE_COLUMNS[source]} column: the lateral accelerometer is used\n'
             )
         output = run_pipeline(config, columns, args.batch_size)
         write_output_csv(args.output, columns['time_s'], output)

@@ -415,46 +415,48 @@ def test_bag_without_wheel_samples_topic_is_a_one_line_error(simulated_drive, tm
     )
 
 
-def yaw_rate_params(path: Path) -> Path:
-    """friction.yaml with ``steering.curvature_source: yaw_rate``."""
+def source_params(path: Path, source: str) -> Path:
+    """friction.yaml with ``steering.curvature_source: <source>``."""
     document = yaml.safe_load(PARAMS.read_text(encoding='utf-8'))
-    document['steering_compensation_node']['ros__parameters']['curvature_source'] = 'yaw_rate'
+    document['steering_compensation_node']['ros__parameters']['curvature_source'] = source
     path.write_text(yaml.safe_dump(document), encoding='utf-8')
     return path
 
 
-def test_a_yaw_rate_column_takes_the_yaw_rate_path_of_the_pipeline(tmp_path, capsys):
+@pytest.mark.parametrize(('source', 'column'), [('yaw_rate', 'yaw_rate_radps'),
+                                                ('steering_angle', 'steering_wheel_angle_rad')])
+def test_a_source_column_takes_that_path_of_the_pipeline(tmp_path, capsys, source, column):
     scenario = parse_scenario({
         'duration_s': 20, 'seed': 4, 'speed_unit': 'mph', 'speed': {'constant': 20},
         'surfaces': [{'surface': 'dry_asphalt'}],
         'manoeuvres': [{'type': 'lane_change', 'at_time_s': 5, 'duration_s': 4,
                         'offset_m': 3.6, 'repeat_every_s': 6}],
         'truck': {'roll_gradient_rad_per_mps2': 0.009}})
-    source = tmp_path / 'run.csv'
-    writer = scenario_export.CsvBatchWriter(source)
+    source_csv = tmp_path / 'run.csv'
+    writer = scenario_export.CsvBatchWriter(source_csv)
     scenario_export.export(WheelSimulator(scenario), [writer])
-    columns = read_input_csv(source)
-    assert 'yaw_rate_radps' in columns
-    params = yaw_rate_params(tmp_path / 'yaw.yaml')
+    columns = read_input_csv(source_csv)
+    assert column in columns
+    params = source_params(tmp_path / 'source.yaml', source)
     outputs = {}
-    for name, params_file in (('yaw', params), ('accel', PARAMS)):
+    for name, params_file in (('source', params), ('accel', PARAMS)):
         target = tmp_path / f'{name}.csv'
-        assert main(['--params-file', str(params_file), '--input', str(source),
+        assert main(['--params-file', str(params_file), '--input', str(source_csv),
                      '--output', str(target)]) == 0
         outputs[name] = np.genfromtxt(target, delimiter=',', skip_header=1)[:, 1]
     config = load_pipeline_config(params)
     direct = FrictionPipeline(config).process(
         columns['lateral_force_n'], columns['lateral_accel_mps2'],
         columns['vertical_accel_mps2'], columns['speed_mps'],
-        yaw_rate_radps=columns['yaw_rate_radps'])
+        **{'yaw_rate_radps' if source == 'yaw_rate' else 'steering_angle_rad': columns[column]})
     mu = np.where(direct.valid, direct.mu, np.nan)
-    np.testing.assert_allclose(outputs['yaw'], mu, atol=1e-6, equal_nan=True)
-    assert not np.allclose(outputs['yaw'], outputs['accel'], atol=1e-3, equal_nan=True)
+    np.testing.assert_allclose(outputs['source'], mu, atol=1e-6, equal_nan=True)
+    assert not np.allclose(outputs['source'], outputs['accel'], atol=1e-3, equal_nan=True)
     assert capsys.readouterr().err == ''
 
-    without = tmp_path / 'no_yaw.csv'
+    without = tmp_path / 'no_source.csv'
     write_run(without)
     assert main(['--params-file', str(params), '--input', str(without),
                  '--output', str(tmp_path / 'out.csv')]) == 0
-    assert 'no yaw_rate_radps column: the lateral accelerometer is used' \
+    assert f'no {column} column: the lateral accelerometer is used' \
         in capsys.readouterr().err
