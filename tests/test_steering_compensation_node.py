@@ -121,7 +121,7 @@ def expected(source: str, inputs: list, batches: list[WheelSamples]
              ) -> tuple[np.ndarray, np.ndarray]:
     config = load_pipeline_config(default_parameters_file())
     config = replace(config, steering=replace(config.steering, curvature_source=source))
-    track = SignalTrack(config.steering.signal_max_age_s())
+    track = SignalTrack(getattr(config.steering, f'{source}_max_age_s'))
     for msg in inputs:
         track.add(seconds(msg.header.stamp), usable(msg))
     stage = SteeringStage(config)

@@ -72,9 +72,7 @@ class SteeringCompensationNode(PipelineStageNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('steering_compensation_node', SteeringStage,
                          descriptors=DESCRIPTORS, **kwargs)
-        steering = self.config.steering
-        self._tracks = {'yaw_rate': SignalTrack(steering.yaw_rate_max_age_s),
-                        'steering_angle': SignalTrack(steering.steering_angle_max_age_s)}
+        self._tracks = {source: SignalTrack(self._max_age_s(source)) for source in TOPICS}
         self._messages = dict.fromkeys(TOPICS, 0)
         self._unusable = dict.fromkeys(TOPICS, 0)
         self._period = [0, 0]   # samples, of which from the source, since the last report
@@ -105,10 +103,13 @@ class SteeringCompensationNode(PipelineStageNode):
             self._source_subscriptions[source] = self.create_subscription(
                 message, TOPICS[source], callback, self.stream_qos)
 
+    def _max_age_s(self, source: str) -> float:
+        """``yaw_rate_max_age_s`` or ``steering_angle_max_age_s``."""
+        return getattr(self.config.steering, f'{source}_max_age_s')
+
     def on_stage_restart(self, reason: str) -> None:
-        steering = self.config.steering
-        self._tracks['yaw_rate'].max_age_s = steering.yaw_rate_max_age_s
-        self._tracks['steering_angle'].max_age_s = steering.steering_angle_max_age_s
+        for source, track in self._tracks.items():
+            track.max_age_s = self._max_age_s(source)
         self._subscribe_source()
 
     def _add(self, source: str, stamp: TimeMsg, value: float, usable: bool) -> None:

@@ -120,12 +120,6 @@ class SteeringCompensationConfig:
         for name, (low, high) in KINEMATIC_RANGES.items():
             require_in_range(f'steering.{name}', getattr(self, name), low, high)
 
-    def signal_max_age_s(self) -> float:
-        """Age limit [s] of the configured curvature source's samples."""
-        if self.curvature_source == 'steering_angle':
-            return self.steering_angle_max_age_s
-        return self.yaw_rate_max_age_s
-
     def initial_scale(self) -> float:
         """s0 of the additive model [N/(m/s^2)] or k0 of the relative one [m]."""
         if self.model == 'relative':

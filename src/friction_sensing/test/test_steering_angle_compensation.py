@@ -129,8 +129,3 @@ def test_config_validation(kwargs, message):
     with pytest.raises(ConfigError, match=message):
         SteeringCompensationConfig(**kwargs)
 
-
-def test_the_age_limit_follows_the_source():
-    config = SteeringCompensationConfig(yaw_rate_max_age_s=0.2, steering_angle_max_age_s=0.3)
-    assert config.signal_max_age_s() == 0.2
-    assert replace(config, curvature_source='steering_angle').signal_max_age_s() == 0.3
