@@ -15,6 +15,8 @@ from dataclasses import replace
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 import pytest
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from sensor_msgs.msg import Imu
@@ -193,3 +195,30 @@ def test_the_node_takes_the_fresh_source_and_falls_back_to_the_accelerometer(sou
     assert values(last)[f'{source}_not_usable'] == '1'
     shares = [float(values(s)[f'share_from_{source}']) for s in statuses]
     assert max(shares) > 0.0, f'no report saw the {label} in use'
+
+
+def test_a_runtime_switch_to_the_steering_angle_subscribes_and_reports_it():
+    proc = start('friction_sensing', 'steering_compensation_node', '--ros-args',
+                 '-p', 'curvature_source:=yaw_rate', '-p', 'diagnostics_period_s:=0.2')
+    try:
+        with TopicProbe('steering_switch_probe') as probe:
+            probe.record('/diagnostics', DiagnosticArray, 50)
+            angle_pub = probe.publisher('/vehicle/steering_wheel_angle', SteeringWheelAngle,
+                                        RELIABLE)
+            assert probe.wait_for(lambda: any(s.hardware_id == 'vehicle/imu'
+                                              for s in curvature_statuses(probe)), 20)
+            assert angle_pub.get_subscription_count() == 0
+            value = Parameter('curvature_source', value='steering_angle').to_parameter_msg()
+            result = probe.call(SetParameters, '/steering_compensation_node/set_parameters',
+                                SetParameters.Request(parameters=[value])).results[0]
+            assert result.successful, result.reason
+            assert probe.wait_for(lambda: angle_pub.get_subscription_count() >= 1, 20)
+            assert probe.wait_for(lambda: curvature_statuses(probe)[-1].hardware_id
+                                  == 'vehicle/steering_wheel_angle', 20)
+            last = values(curvature_statuses(probe)[-1])
+            assert last['configured_source'] == 'steering_angle'
+            assert last['steering_angle_max_age_s'] == '0.1'
+            assert proc.poll() is None
+    finally:
+        code, out = interrupt(proc)
+    assert code == 0 and 'Traceback' not in out, out
