@@ -24,6 +24,7 @@ workspace root:
 
     source scripts/env.sh
     nice python src/friction_sensing/bench/held_out_benchmark.py [--quick]
+        [--adaptive-noise-window S]
 """
 
 from __future__ import annotations
@@ -457,12 +458,17 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument('--dry-minutes', type=float, help='dry driving per world and speed')
     parser.add_argument('--params-file', type=Path, default=DEFAULT_PARAMS,
                         help='ROS 2 parameters file (default: config/friction.yaml)')
+    parser.add_argument('--adaptive-noise-window', type=float, metavar='S',
+                        help="set change_detector's adaptive_noise_window_s (0 = off)")
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     config = load_pipeline_config(args.params_file)
+    if args.adaptive_noise_window is not None:
+        config = replace(config, detector=replace(
+            config.detector, adaptive_noise_window_s=args.adaptive_noise_window))
     n_worlds = args.worlds or (3 if args.quick else 9)
     seeds = args.seeds or (1 if args.quick else 2)
     dry_s = 60.0 * (args.dry_minutes or (5.0 if args.quick else 20.0))
@@ -470,7 +476,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     today = datetime.datetime.now(datetime.UTC).strftime('%Y-%m-%d %H:%M UTC')
     print(f'held-out worlds benchmark (SIMULATED), {today}: params {args.params_file}, '
           f'{n_worlds} worlds per split (classes A, B, C in turn), {seeds} seed(s) per '
-          f'world and cell, {dry_s / 60:.0f} min dry per world and speed')
+          f'world and cell, {dry_s / 60:.0f} min dry per world and speed, '
+          f'adaptive_noise_window_s {config.detector.adaptive_noise_window_s:g}')
     results = {split: run_split(split, config, n_worlds, seeds, dry_s) for split in SPLITS}
     for split, result in results.items():
         print_worlds(split, result)

@@ -147,3 +147,6 @@ change_detector_node:
                                       #     skid_pad_50mph regression bag)
     mu_sigma_gain: 2.1                # [-] weighted_cusum: noise of the filtered mu per unit
                                       #     of its standard error mu_sigma (filter_node)
+    adaptive_noise_window_s: 0.0      # [s] weighted_cusum: window of the online noise weight
+                                      #     (spread of mu about its level / s_k, scales s_k
+                                      #     up, never down; noise_weight.py); 0 = off

@@ -48,6 +48,7 @@ class ChangeDetectorConfig:
     weighted_min_speed_mps: float = 2.0
     weighted_max_speed_mps: float = 17.9
     mu_sigma_gain: float = 2.1
+    adaptive_noise_window_s: float = 0.0
 
     def __post_init__(self) -> None:
         require_choice('change_detector.method', self.method, METHODS)
@@ -88,6 +89,8 @@ class ChangeDetectorConfig:
         require_not_below('change_detector.weighted_max_speed_mps', self.weighted_max_speed_mps,
                           'weighted_min_speed_mps', self.weighted_min_speed_mps)
         require_positive('change_detector.mu_sigma_gain', self.mu_sigma_gain)
+        require_non_negative('change_detector.adaptive_noise_window_s',
+                             self.adaptive_noise_window_s)
 
     @property
     def weighted_enter_mu(self) -> float:

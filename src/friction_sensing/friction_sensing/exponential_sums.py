@@ -27,6 +27,15 @@ class ExponentialSum:
         """Return the sums after each sample of the batch ``u`` (channels, n)."""
         return self._filter.process(u)
 
+    @property
+    def state(self) -> np.ndarray:
+        """The sums after the last sample processed (a copy)."""
+        return self._filter.state.copy()
+
+    @state.setter
+    def state(self, value: np.ndarray) -> None:
+        self._filter.state = value
+
     def restart(self) -> None:
         """Forget everything: the sums start again from zero."""
         self._filter.state = 0.0

@@ -10,7 +10,8 @@ scheduled on the speed) with m = ``mu_on_below`` + ``weighted_enter_margin``; on
 mirrored test with m = ``mu_off_at`` + ``weighted_exit_margin`` and the constant
 ``weighted_threshold`` leaves it. The sum restarts at every switch, and ``min_dwell_s`` holds
 between switches. The level is the exponential mean (``reference_time_constant_s``) since
-the last switch.
+the last switch. With ``adaptive_noise_window_s`` > 0, s_k is multiplied by the online
+noise weight of ``noise_weight`` (never below 1).
 """
 
 import numpy as np
@@ -18,6 +19,7 @@ import numpy as np
 from friction_sensing.detection_core import Change, DecisionCore, DetectorOutput
 from friction_sensing.detector_config import ChangeDetectorConfig
 from friction_sensing.exponential_sums import ExponentialSum, forgetting_factor
+from friction_sensing.noise_weight import NoiseWeight
 
 
 class WeightedCusumDetector:
@@ -32,6 +34,8 @@ class WeightedCusumDetector:
         self._reference = ExponentialSum(
             forgetting_factor(config.reference_time_constant_s, sample_rate_hz), 3
         )
+        self._noise = (NoiseWeight(config, sample_rate_hz)
+                       if config.adaptive_noise_window_s > 0.0 else None)
         self._sum = 0.0
         self._zero = -1
 
@@ -64,7 +68,10 @@ class WeightedCusumDetector:
         pos = 0
         switched = False  # the sample at pos is the one that has just switched
         while pos < n:
-            totals = self._sum + np.cumsum(steps[core.low][pos:])
+            step = steps[core.low][pos:]
+            if self._noise is not None:
+                step = step / self._noise_factors(y, v, sigma, channels, time, pos) ** 2
+            totals = self._sum + np.cumsum(step)
             g = totals - np.minimum(np.minimum.accumulate(totals), 0.0)
             zeros = np.where(g <= 0.0, time[pos:], -1)
             zeros = np.maximum(np.maximum.accumulate(zeros), self._zero)
@@ -79,6 +86,8 @@ class WeightedCusumDetector:
             level[kept] = np.where(have, sums[1] / np.where(have, sums[0], 1.0), np.nan)
             statistic[kept] = g[:stop]
             low[kept] = core.low
+            if self._noise is not None:
+                self._noise.commit(stop)
             if not fire.any():
                 self._sum = float(g[-1])
                 self._zero = int(zeros[-1])
@@ -97,3 +106,17 @@ class WeightedCusumDetector:
         events = core.events(changes, switches, low, level, v)
         core.advance(n)
         return DetectorOutput(low, statistic, level, events)
+
+    def _noise_factors(
+        self, y: np.ndarray, v: np.ndarray, sigma: np.ndarray, channels: np.ndarray,
+        time: np.ndarray, pos: int,
+    ) -> np.ndarray:
+        """The online noise weight's factors on s_k from ``pos`` to the end of the batch,
+        on the level the reference would give if the decision held (state unchanged)."""
+        start = self._reference.state
+        sums = self._reference.process(channels[:, pos:])
+        self._reference.state = start
+        have = sums[0] > 0.0
+        level = np.where(have, sums[1] / np.where(have, sums[0], 1.0), np.nan)
+        return self._noise.factors(y[pos:], v[pos:], sigma[pos:], level, time[pos:],
+                                   self._core.last_switch)

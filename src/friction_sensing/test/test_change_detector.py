@@ -254,6 +254,54 @@ def test_batch_split_invariance(cuts, method):
         assert a.threshold == pytest.approx(b.threshold, rel=1e-12)
 
 
+@settings(max_examples=25, deadline=None)
+@given(cuts=st.lists(st.integers(0, 16000), max_size=10).map(sorted))
+def test_batch_split_invariance_with_the_online_noise_weight(cuts):
+    # the spread is 1-3 x the assumed s_k, so the weight moves, and the step still decides
+    mu = filtered_mu([(0.8, 20.0), (0.3, 10.0), (0.9, 10.0)], seed=9, noise=0.3)[:16000]
+    sigma = np.linspace(0.005, 0.015, mu.size)
+    config = ChangeDetectorConfig(adaptive_noise_window_s=5.0, min_dwell_s=0.5,
+                                  min_reference_s=0.5)
+    whole = ChangeDetector(config, FS).process(mu, None, sigma)
+    stage = ChangeDetector(config, FS)
+    parts = [stage.process(m, None, g)
+             for m, g in zip(np.split(mu, cuts), np.split(sigma, cuts), strict=True)]
+    np.testing.assert_array_equal(
+        np.concatenate([p.low_friction for p in parts]), whole.low_friction
+    )
+    for name in ('statistic', 'level'):
+        joined = np.concatenate([getattr(p, name) for p in parts])
+        np.testing.assert_allclose(joined, getattr(whole, name), rtol=1e-9, atol=1e-12)
+    assert [e.index for p in parts for e in p.events] == [e.index for e in whole.events]
+    assert [e.low_friction for e in whole.events] == [True, False]
+
+
+def test_the_online_noise_weight_turns_a_rough_stretch_into_evidence_needed():
+    # a dry road whose filtered mu spreads ~3 x s_k, then a real step to 0.3 and back
+    mu = filtered_mu([(0.8, 60.0), (0.3, 20.0), (0.8, 20.0)], seed=21, noise=0.6)
+    sigma = np.full(mu.size, 0.01)
+    speed = np.full(mu.size, 13.4)
+    off = ChangeDetector(ChangeDetectorConfig(), FS).process(mu, None, sigma, speed)
+    on = ChangeDetector(ChangeDetectorConfig(adaptive_noise_window_s=30.0), FS).process(
+        mu, None, sigma, speed)
+    assert sum(e.low_friction and e.index < 60 * FS for e in off.events) >= 5
+    assert [e.low_friction for e in on.events] == [True, False]
+    assert 0 < on.events[0].index - 60 * FS <= 0.5 * FS
+    assert 0 < on.events[1].index - 80 * FS <= 1.0 * FS
+
+
+def test_on_a_quiet_road_the_online_noise_weight_changes_nothing():
+    # the spread stays below s_k: the weight is the configured gain, bit for bit
+    mu = filtered_mu([(0.8, 20.0), (0.3, 10.0), (0.8, 10.0)], seed=22, noise=0.05)
+    sigma = np.full(mu.size, 0.02)
+    off = ChangeDetector(ChangeDetectorConfig(), FS).process(mu, None, sigma)
+    on = ChangeDetector(ChangeDetectorConfig(adaptive_noise_window_s=30.0), FS).process(
+        mu, None, sigma)
+    np.testing.assert_array_equal(on.statistic, off.statistic)
+    np.testing.assert_array_equal(on.low_friction, off.low_friction)
+    assert [e.index for e in on.events] == [e.index for e in off.events]
+
+
 @settings(max_examples=30, deadline=None)
 @given(
     st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=1, max_size=200),
@@ -280,6 +328,7 @@ def test_outputs_are_finite_for_any_input(values, method):
         ({'weighted_reference_speed_mps': 0.0}, 'weighted_reference_speed_mps'),
         ({'weighted_min_speed_mps': float('nan')}, 'weighted_min_speed_mps'),
         ({'weighted_min_speed_mps': 20.0}, 'weighted_max_speed_mps = 17.9 must be >= '),
+        ({'adaptive_noise_window_s': -1.0}, 'adaptive_noise_window_s'),
     ],
 )
 def test_config_validation(kwargs, message):
