@@ -6,8 +6,10 @@ level, in units of s_k: the exponentially weighted mean (time constant
 ``adaptive_noise_window_s``) of |y_k - level_k| / s_k, clipped at ``CLIP`` so that a surface
 change counts as a bounded outlier, times sqrt(pi / 2) (a Gaussian's sigma per mean absolute
 deviation). Only samples at least ``min_reference_s`` after the last switch, with a level,
-count. s_k is multiplied by max(1, ratio): a rough stretch raises the evidence needed, and
-the weight never falls below the configured gain.
+count; the weighted CUSUM feeds it the samples while the decision is high and multiplies
+the entering test's s_k by max(1, ratio): a rough stretch raises the evidence needed to
+decide low, and the weight never falls below the configured gain. The leaving test keeps
+the configured weight (docs/design/held-out-worlds.md says why).
 """
 
 import numpy as np

@@ -10,8 +10,9 @@ scheduled on the speed) with m = ``mu_on_below`` + ``weighted_enter_margin``; on
 mirrored test with m = ``mu_off_at`` + ``weighted_exit_margin`` and the constant
 ``weighted_threshold`` leaves it. The sum restarts at every switch, and ``min_dwell_s`` holds
 between switches. The level is the exponential mean (``reference_time_constant_s``) since
-the last switch. With ``adaptive_noise_window_s`` > 0, s_k is multiplied by the online
-noise weight of ``noise_weight`` (never below 1).
+the last switch. With ``adaptive_noise_window_s`` > 0, the entering test's s_k is
+multiplied by the online noise weight of ``noise_weight`` (never below 1), estimated while
+the decision is high; the leaving test keeps the configured weight.
 """
 
 import numpy as np
@@ -69,7 +70,8 @@ class WeightedCusumDetector:
         switched = False  # the sample at pos is the one that has just switched
         while pos < n:
             step = steps[core.low][pos:]
-            if self._noise is not None:
+            weighing = self._noise is not None and not core.low
+            if weighing:
                 step = step / self._noise_factors(y, v, sigma, channels, time, pos) ** 2
             totals = self._sum + np.cumsum(step)
             g = totals - np.minimum(np.minimum.accumulate(totals), 0.0)
@@ -86,7 +88,7 @@ class WeightedCusumDetector:
             level[kept] = np.where(have, sums[1] / np.where(have, sums[0], 1.0), np.nan)
             statistic[kept] = g[:stop]
             low[kept] = core.low
-            if self._noise is not None:
+            if weighing:
                 self._noise.commit(stop)
             if not fire.any():
                 self._sum = float(g[-1])
