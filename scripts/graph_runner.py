@@ -434,15 +434,19 @@ def _overlap(first: Intervals, second: Intervals) -> float:
     return sum(max(0.0, min(b, d) - max(a, c)) for a, b in first for c, d in second)
 
 
+def intervals_where(x: np.ndarray, inside: np.ndarray) -> Intervals:
+    """The intervals of the increasing positions `x` over which `inside` holds."""
+    edges = np.flatnonzero(np.diff(np.r_[False, inside, False].astype(np.int8)))
+    return [(float(x[a]), float(x[b - 1])) for a, b in zip(edges[::2], edges[1::2],
+                                                            strict=True)]
+
+
 def low_friction_road(scenario: Path, mu_threshold: float, end_m: float,
                       step_m: float = 0.01) -> Intervals:
     """Road intervals (m) up to `end_m` where the scenario's true μ is below `mu_threshold`."""
     loaded = load_scenario(scenario)
     x = np.arange(0.0, end_m + step_m / 2, step_m)
-    low = np.concatenate(([False], surface_mu(x, loaded.surfaces) < mu_threshold, [False]))
-    edges = np.flatnonzero(np.diff(low.astype(np.int8)))
-    return [(float(x[a]), float(x[b - 1])) for a, b in zip(edges[::2], edges[1::2],
-                                                            strict=True)]
+    return intervals_where(x, surface_mu(x, loaded.surfaces) < mu_threshold)
 
 
 def relay_on_intervals(states: Sequence[ApplicatorState]) -> list[tuple[float, float]]:
@@ -496,14 +500,20 @@ def spreader_coverage(run: GraphRun, scenario: Path, wheel_to_spreader_m: float,
     Both the low-friction road and the treated road end where the spreader was at the
     DAQ's last sample: the end of the road the scenario measured.
     """
-    track = WheelTrack(run.samples)
+    treated, end_m = spreader_treated(WheelTrack(run.samples), run.states,
+                                      wheel_to_spreader_m, response_s)
+    return Coverage.of(low_friction_road(scenario, mu_threshold, end_m), treated)
+
+
+def spreader_treated(track: WheelTrack, states: Sequence[ApplicatorState],
+                     wheel_to_spreader_m: float, response_s: float) -> tuple[Intervals, float]:
+    """The road (m) that got material while the relay's `states` were ON, up to where the
+    spreader was at the last sample of `track`; and that end."""
     end_m = float(track.position_m[-1]) - wheel_to_spreader_m
     spread = [(float(track.position(on + response_s)) - wheel_to_spreader_m,
                float(track.position(off + response_s)) - wheel_to_spreader_m)
-              for on, off in relay_on_intervals(run.states)]
-    treated = [(a, min(b, end_m)) for a, b in spread if a < end_m]
-    low = low_friction_road(scenario, mu_threshold, end_m)
-    return Coverage.of(low, treated)
+              for on, off in relay_on_intervals(states)]
+    return [(a, min(b, end_m)) for a, b in spread if a < end_m], end_m
 
 
 MATCH_WINDOW_S = 2.0

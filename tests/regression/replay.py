@@ -38,7 +38,13 @@ from typing import Any
 import _workspace  # noqa: F401  (scripts/ and tests/ on sys.path, DDS isolated)
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from graph_runner import Coverage, Intervals, WheelTrack, controller_defaults, relay_on_intervals
+from graph_runner import (
+    Coverage,
+    WheelTrack,
+    controller_defaults,
+    intervals_where,
+    spreader_treated,
+)
 from make_bags import BAGS, PAVEMENT, bag_named
 import numpy as np
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -548,13 +554,6 @@ def _wheel_track(bag: Path) -> WheelTrack:
         for m in _bag_messages(bag, SAMPLES)])
 
 
-def _intervals(x: np.ndarray, inside: np.ndarray) -> Intervals:
-    """The road intervals of positions `x` where `inside` holds."""
-    edges = np.flatnonzero(np.diff(np.r_[False, inside, False].astype(np.int8)))
-    return [(float(x[a]), float(x[b - 1])) for a, b in zip(edges[::2], edges[1::2],
-                                                            strict=True)]
-
-
 def truth_coverage(recording: Recording, truth: np.ndarray) -> dict[str, float | None]:
     """Where the relay put material against the drive's true μ, in road metres, with the
     spreader `wheel_to_spreader_m` behind the wheel and `response_s` late: the coverage of
@@ -571,16 +570,12 @@ def truth_coverage(recording: Recording, truth: np.ndarray) -> dict[str, float |
     newest = np.searchsorted(pavement, t, side='right') - 1
     fresh = (newest >= 0) & (t - pavement[np.maximum(newest, 0)]
                              <= law['max_temperature_age_s'])
-    end_m = float(x[-1]) - behind  # the spreader's place at the last sample
+    treated, end_m = spreader_treated(track, recording.messages[STATE], behind, response)
     low = truth < law['mu_on_below']
-    treated = [(a, b) for a, b in ((float(track.position(on + response)) - behind,
-                                    min(float(track.position(off + response)) - behind, end_m))
-                                   for on, off in relay_on_intervals(recording.messages[STATE]))
-               if a < end_m]
 
     def on_road(inside: np.ndarray) -> Coverage:
-        return Coverage.of([(a, min(b, end_m)) for a, b in _intervals(x, inside) if a < end_m],
-                           treated)
+        road = [(a, min(b, end_m)) for a, b in intervals_where(x, inside) if a < end_m]
+        return Coverage.of(road, treated)
 
     required, wasted = on_road(low & fresh), on_road(low)
     driven = end_m - float(x[0])
