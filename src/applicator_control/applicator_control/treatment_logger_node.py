@@ -7,7 +7,8 @@ the shift's GeoPackage (one durable transaction per segment: a power cut loses a
 the last one; a restarted logger appends to the same file). Each segment is published on
 `treatment/segment`; the pounds placed so far in the shift, latched, on
 `treatment/material` and in /diagnostics. Without a fix the record goes on with empty
-positions and the "no fix" flag; road distance always comes from the speed.
+positions and the "no fix" flag; road distance always comes from the speed. It spins on
+rclpy's EventsExecutor: 72 messages/s cost less than half the SingleThreadedExecutor's CPU.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import time
 from builtin_interfaces.msg import Time as TimeMsg
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import (
@@ -52,7 +54,7 @@ from friction_msgs.msg import (
     TreatmentSegment,
 )
 from snowplow_runtime.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
-from snowplow_runtime.node_main import run_node
+from snowplow_runtime.node_main import run_node, spin_until_signal
 
 SEGMENT_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 """treatment/segment: every finished segment, for a forwarder off the truck."""
@@ -298,6 +300,7 @@ class TreatmentLoggerNode(Node):
 
 def main(args: list[str] | None = None) -> None:
     run_node(TreatmentLoggerNode, 'treatment_logger_node', (ApplicatorControlError,), args,
+             spin=spin_until_signal(executor=EventsExecutor),
              cleanup=TreatmentLoggerNode.close_record)
 
 

@@ -6,7 +6,7 @@ from collections.abc import Callable
 from typing import TypeVar
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
@@ -67,24 +67,31 @@ def run_node(
         rclpy.try_shutdown()
 
 
-def spin_until_signal(done: Callable[[N], bool] = lambda node: False) -> Callable[[N], None]:
+def spin_until_signal(
+    done: Callable[[N], bool] = lambda node: False,
+    executor: Callable[[], Executor] = SingleThreadedExecutor,
+) -> Callable[[N], None]:
     """A `spin` for run_node that ends on SIGINT or SIGTERM with the context still up.
 
     The signals only set `stop_requested` (they never interrupt a callback, a message being
     taken or rclpy's own bookkeeping), so the node can still publish on its way out. The
     spin also ends once `done(node)`.
-    It wakes at least every 50 ms of wall time, whatever clock the node uses.
+    It wakes at least every 50 ms of wall time, whatever clock the node uses. `executor`
+    makes the executor: rclpy's SingleThreadedExecutor by default; a node with many
+    messages and little work per message may take `rclpy.experimental.EventsExecutor`
+    (C++, it does not rebuild a wait set for every message: docs/benchmarks.md, treatment
+    record).
     """
     catch_stop_signals()
 
     def spin(node: N) -> None:
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
+        spinner = executor()
+        spinner.add_node(node)
         try:
             while not stop_requested.is_set() and not done(node):
-                executor.spin_once(timeout_sec=0.05)
+                spinner.spin_once(timeout_sec=0.05)
         finally:
-            executor.remove_node(node)
-            executor.shutdown()
+            spinner.remove_node(node)
+            spinner.shutdown()
 
     return spin

@@ -7,6 +7,8 @@ import signal
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
 import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
 from snowplow_runtime.diagnostics import DIAGNOSTICS_TOPIC, OK, WARN, DiagnosticsPublisher
@@ -120,8 +122,10 @@ def signal_handlers():
     stop_requested.clear()
 
 
-def test_spin_until_signal_ends_on_sigint_with_the_context_still_up(signal_handlers):
-    spin = spin_until_signal()
+@pytest.mark.parametrize('executor', [SingleThreadedExecutor, EventsExecutor])
+def test_spin_until_signal_ends_on_sigint_with_the_context_still_up(signal_handlers, executor):
+    made: list[object] = []
+    spin = spin_until_signal(executor=lambda: made.append(executor()) or made[-1])
 
     def make() -> Node:
         node = Node('runtime_test_node')
@@ -132,6 +136,7 @@ def test_spin_until_signal_ends_on_sigint_with_the_context_still_up(signal_handl
     run_node(make, 'runtime_test_node', (SettingError,), [], spin=spin,
              cleanup=lambda node: context_up.append(rclpy.ok()))
     assert context_up == [True]
+    assert len(made) == 1
     assert not rclpy.ok()
 
 
