@@ -330,6 +330,12 @@ def nominal_section(config: PipelineConfig, seeds: int, seconds: float) -> None:
 GAMMAS = (1.0, 1.5, 2.0, 3.0)
 
 
+def with_gain(config: PipelineConfig, gain: float) -> PipelineConfig:
+    """The configuration with the fused filter's variance gain gamma set to `gain`."""
+    f = config.filter
+    return replace(config, filter=replace(f, fused=replace(f.fused, variance_gain=gain)))
+
+
 def gamma_section(config: PipelineConfig, worlds: Sequence[World], mph: int,
                   seconds: float) -> None:
     """mu bias, RMSE and false lows on long_dry_drive per held-out world with the fused
@@ -341,9 +347,7 @@ def gamma_section(config: PipelineConfig, worlds: Sequence[World], mph: int,
         sim = simulate(w.apply(base), seed=w.run_seed(mph), params=w.params)
         row = [w.name, f'{w.params.relaxation_length_m:.2f}']
         for gamma in GAMMAS:
-            f = config.filter
-            cfg = replace(world_config(config, w),
-                          filter=replace(f, fused=replace(f.fused, variance_gain=gamma)))
+            cfg = with_gain(world_config(config, w), gamma)
             out = run_pipeline(cfg, sim)
             mask = steady_mask(sim, out.valid, fs)
             e = out.mu[mask] - sim.mu_true[mask]
