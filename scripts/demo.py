@@ -11,7 +11,7 @@ landed) and the run is plotted like report Fig. 2.5, with the relay timeline. Be
 graph, the simulated J1939 bus and GNSS receiver (vehicle_bus_node, gnss_node) drive the
 same scenario, and treatment_logger_node records the drive with the receiver's positions
 to <results>/<scenario>.gpkg, and the shift report of that record
-(totals, <scenario>_shift.png map, <scenario>.csv) is printed.
+(totals, <scenario>_shift.png map, <scenario>.csv, <scenario>.html) is printed.
 
 Exits 0 when every node stopped cleanly and the relay ended OFF, 1 otherwise.
 """
@@ -229,6 +229,9 @@ def summary(run: GraphRun, analysis: Analysis | None, scenario: Path,
         track = analysis.track
         driven_s = track.time_s[-1] - track.t0
         lines.append(f'  drove {track.position_m[-1]:.1f} m in {driven_s:.1f} s')
+        if run.estimates:  # later than the wheel's first sample when discovery was slow
+            first = float(track.position(stamp_seconds(run.estimates[0].header.stamp)))
+            lines.append(f'  friction estimated from {first:.1f} m on')
         for edge in analysis.decisions:
             what = f'  decision {"LOW" if edge.low_friction else "ok "} at {edge.wheel_m:6.1f} m,'\
                    f' {edge.time_s:5.1f} s: '
@@ -393,7 +396,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f'[demo] treatment record: {_shown(logger.record)}')
     if shift_report.main([str(logger.record), '--png',
                           str(args.results_dir / f'{args.scenario.stem}_shift.png'),
-                          '--csv', str(logger.record.with_suffix('.csv'))]) != 0:
+                          '--csv', str(logger.record.with_suffix('.csv')),
+                          '--html', str(logger.record.with_suffix('.html'))]) != 0:
         problems.append('no shift report of the treatment record')
     if failed:
         problems.append(f'{", ".join(failed)} did not stop cleanly')

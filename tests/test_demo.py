@@ -17,15 +17,20 @@ import sys
 import threading
 import time
 
-from graph_runner import Stretch, write_scenario
+from graph_runner import LEAD_IN_S, Stretch, write_scenario
 from matplotlib import image
 import numpy as np
 import pytest
+
+from snowplow_runtime.units import mph_to_mps
 
 from node_processes import WORKSPACE
 
 DEMO = WORKSPACE / 'scripts' / 'demo.py'
 ROAD = (Stretch('dry_asphalt', 50.0), Stretch('ice', 60.0), Stretch('dry_asphalt', 30.0))
+SPEED_MPH = 30.0
+LEAD_IN_M = LEAD_IN_S * mph_to_mps(SPEED_MPH)
+"""m of road before the first stretch, which discovery may cost the friction chain"""
 STATUS = re.compile(r'\d+\.\d s +\d+\.\d mph +μ (\d\.\d\d|----) +(LOW|ok) +'
                     r'pavement +10\.0 °F \( *-12\.2 °C\) +relay (ON|OFF)')
 
@@ -34,7 +39,7 @@ class Demo:
     """scripts/demo.py running on a short scenario; its output is collected as it comes."""
 
     def __init__(self, tmp_path: Path) -> None:
-        scenario = write_scenario(tmp_path / 'short_ice.yaml', 30.0, ROAD, seed=3,
+        scenario = write_scenario(tmp_path / 'short_ice.yaml', SPEED_MPH, ROAD, seed=3,
                                   transition_m=10.0)
         self.plot = tmp_path / 'results' / 'short_ice.png'
         self.proc = subprocess.Popen(
@@ -104,7 +109,7 @@ def test_the_demo_drives_the_scenario_unattended_and_plots_it(tmp_path):
     assert code == 0, out
     for line in ('graph matched: driving short_ice', 'end of the scenario',
                  'summary of short_ice, pavement 10 °F', 'drove ',
-                 'decision LOW at', 'detection delay', 'decision ok',
+                 'friction estimated from', 'decision LOW at', 'detection delay', 'decision ok',
                  'm of low-friction road under the spreader', 'm on high-friction road',
                  'relay OFF at the end', 'all 10 nodes stopped cleanly, relay OFF',
                  'shift short_ice:', 'material placed', 'lane-miles'):
@@ -124,11 +129,16 @@ def test_the_demo_drives_the_scenario_unattended_and_plots_it(tmp_path):
                                      'WHERE (flags & 1) = 0').fetchall()  # Flag.NO_FIX
     db.close()
     drove = float(out.split('drove ')[1].split(' m')[0])
-    assert driven == pytest.approx(drove, abs=15.0)
+    # the wheel's track counts from the DAQ's first sample, the record from the first
+    # friction estimate: later when discovery matched daq_node late, within the lead-in
+    estimated_from = float(out.split('friction estimated from ')[1].split(' m')[0])
+    assert 0.0 <= estimated_from < LEAD_IN_M
+    assert driven == pytest.approx(drove - estimated_from, abs=1.0)
     assert treated > 20.0, 'the spread over the ice is not in the record'
     assert placed == segments > 0, 'no segment has a position from gnss_node'
     assert demo.plot.with_name('short_ice_shift.png').stat().st_size > 20_000
     assert demo.plot.with_name('short_ice.csv').is_file()
+    assert 'data:image/png;base64,' in demo.plot.with_name('short_ice.html').read_text()
 
 
 def test_sigint_stops_every_node_and_the_relay_ends_off(tmp_path):

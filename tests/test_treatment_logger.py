@@ -15,6 +15,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from graph_runner import latest_values
 import pytest
+from selenium.webdriver.common.by import By
 from treatment_feed import DriveFeed
 
 from applicator_control.treatment_logger_node import SEGMENT_QOS, TOTALS_QOS
@@ -22,6 +23,7 @@ from applicator_control.treatment_record.simulated_drive import Event, Treatment
 from friction_msgs.msg import MaterialTotals, TreatmentSegment
 from snowplow_runtime.units import METRES_PER_MILE
 
+from cab_browser import chromium
 from node_processes import executable, finish, interrupt, start
 from topic_probe import TopicProbe
 
@@ -251,3 +253,28 @@ def test_shift_report_prints_totals_and_writes_the_map_and_csv(run: Run, tmp_pat
                             timeout=60)
     assert result.returncode == 1
     assert result.stderr.count('\n') == 1 and 'shift_report: error:' in result.stderr
+
+
+def test_the_html_report_of_the_record_opens_in_chromium_with_the_network_off(run: Run,
+                                                                             tmp_path: Path):
+    tool = executable('applicator_control', 'shift_report')
+    png, html = tmp_path / 'map.png', tmp_path / 'shift.html'
+    result = subprocess.run([str(tool), str(run.record), '--png', str(png), '--html', str(html)],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    width = int.from_bytes(png.read_bytes()[16:20], 'big')  # the PNG's IHDR
+    with chromium(1280, 900) as driver:
+        driver.execute_cdp_cmd('Network.enable', {})
+        driver.execute_cdp_cmd('Network.emulateNetworkConditions', {
+            'offline': True, 'latency': 0, 'downloadThroughput': 0, 'uploadThroughput': 0})
+        driver.get(html.as_uri())
+        shown = driver.execute_script(
+            "const img = document.getElementById('map');"
+            "return [img.complete, img.naturalWidth,"
+            " document.querySelectorAll('#stretches tbody tr').length,"
+            " performance.getEntriesByType('resource').map(e => e.name)];")
+        text = driver.find_element(By.ID, 'totals').text
+    assert shown[:2] == [True, width], 'the map did not load from the page itself'
+    assert shown[2] == len(run.drive.spreading), 'not a row per ON stretch of the drive'
+    assert shown[3] == [], f'the page fetched {shown[3]}'
+    assert 'material placed' in text

@@ -4,8 +4,8 @@
 
 Runs a simulated drive (`TreatmentDrive`, 120 s laps) through the segmenter and the
 GeoPackage writer as the node does, one durable commit per segment, then opens the file
-with GDAL's `ogrinfo` and summarises it with `shift_report`, and prints the file size,
-the times and the totals against the drive's truth.
+with GDAL's `ogrinfo` and summarises it with `shift_report` (map and HTML page), and
+prints the file size, the times and the totals against the drive's truth.
 """
 
 from __future__ import annotations
@@ -55,9 +55,12 @@ def main() -> int:
                                  text=True, check=True).stdout
             count = out.split('Feature Count: ')[1].split()[0]
             print(f'ogrinfo -so -al: {count} features in {time.perf_counter() - t:.2f} s')
+        html = Path(tmp) / 'shift_hour.html'
         t = time.perf_counter()
-        shift_report([str(path), '--png', str(Path(tmp) / 'map.png')])
-        print(f'shift_report with the map: {time.perf_counter() - t:.1f} s')
+        shift_report([str(path), '--png', str(Path(tmp) / 'map.png'), '--html', str(html)])
+        print(f'shift_report with the map and the HTML page: {time.perf_counter() - t:.1f} s; '
+              f'page {html.stat().st_size / 1e6:.2f} MB, '
+              f'{html.read_text(encoding="utf-8").count("<tr>") - 1} rows')
         account = MaterialAccount().add_all(records)
         for material, pounds in drive.true_pounds().items():
             print(f'{material}: recorded {account.pounds[material]:.2f} lb, truth {pounds:.2f} lb'

@@ -6,23 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from applicator_control.treatment_record.geopackage import TreatmentRecord
 from applicator_control.treatment_record.shift_report import main
 from applicator_control.treatment_record.shift_summary import summarize, summary_lines
-from applicator_control.treatment_record.simulated_drive import TreatmentDrive, record_drive
 from snowplow_runtime.units import METRES_PER_MILE, fahrenheit_to_celsius
-
-T0 = 1_766_300_000.0
-
-
-@pytest.fixture(scope='module')
-def drive() -> TreatmentDrive:
-    return TreatmentDrive(T0, laps=3)
-
-
-@pytest.fixture(scope='module')
-def records(drive):
-    return record_drive(drive)
 
 
 def test_totals_and_time_below_15_f_match_the_drive(drive, records):
@@ -52,13 +38,8 @@ def test_the_report_text_names_every_total(records):
     assert summary_lines(summarize('empty', [], runs=1)) == ['shift empty: no segments recorded']
 
 
-def test_the_command_writes_the_map_and_refuses_a_foreign_file(records, tmp_path: Path,
-                                                              capsys):
-    path = tmp_path / 'shift.gpkg'
-    with TreatmentRecord(path) as file:
-        run = file.start_run(T0, {})
-        for r in records:
-            file.append(r, run)
+def test_the_command_writes_the_map_and_refuses_a_foreign_file(shift_file: Path, capsys):
+    path, tmp_path = shift_file, shift_file.parent
     assert main([str(path), '--csv', str(tmp_path / 'shift.csv')]) == 0
     assert (tmp_path / 'shift_report.png').stat().st_size > 20_000
     assert 'material placed' in capsys.readouterr().out

@@ -2,8 +2,10 @@
 
 Prints distance, lane-miles treated, pounds by material, time below 15 °F and friction
 statistics; writes a PNG with the track coloured by μ (treated stretches marked) and μ
-and temperature along the route; `--csv` exports the segments for AVL/MDSS imports. A file
-that is not a treatment record gives one line on stderr and exit code 1.
+and temperature along the route; `--html` writes one page with the totals, that picture and
+the treated stretches, which opens without the internet; `--csv` exports the segments for
+AVL/MDSS imports. A file that is not a treatment record gives one line on stderr and exit
+code 1.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import numpy as np
 from applicator_control.errors import RecordError
 from applicator_control.treatment_record.csv_export import export_csv
 from applicator_control.treatment_record.geopackage import TreatmentRecord
+from applicator_control.treatment_record.html_report import write_html
 from applicator_control.treatment_record.segmenter import SegmentRecord
 from applicator_control.treatment_record.shift_summary import (
     COLD_BELOW_F,
@@ -40,7 +43,12 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser.add_argument('--no-png', action='store_true', help='totals only, no picture')
     parser.add_argument('--csv', type=Path, default=None, metavar='PATH',
                         help='also export the segments as CSV')
-    return parser.parse_args(argv)
+    parser.add_argument('--html', type=Path, default=None, metavar='PATH',
+                        help='also write the report as one self-contained HTML page')
+    args = parser.parse_args(argv)
+    if args.html and args.no_png:
+        parser.error('--html inlines the picture: it cannot go with --no-png')
+    return args
 
 
 def _frame(ax: Axes, points: list[tuple[float, float]]) -> None:
@@ -157,6 +165,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         png = args.png or args.record.with_name(f'{args.record.stem}_report.png')
         plot(summary, records, png)
         print(f'  map: {png}')
+        if args.html:
+            write_html(summary, records, png, args.html)
+            print(f'  html: {args.html}')
+    elif args.html:
+        print(f'  html: {args.html} not written, the record has no segment')
     return 0
 
 

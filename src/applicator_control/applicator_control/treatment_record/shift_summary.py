@@ -49,7 +49,9 @@ def _weighted_percentiles(values: np.ndarray, weights: np.ndarray,
                  for s in shares)
 
 
-def _min_mean(values: np.ndarray, weights: np.ndarray) -> tuple[float, float]:
+def min_mean(values: np.ndarray, weights: np.ndarray) -> tuple[float, float]:
+    """Min and weighted mean of the finite `values` (NaN, NaN if none; equal weights
+    when theirs sum to 0)."""
     good = np.isfinite(values)
     if not good.any():
         return math.nan, math.nan
@@ -83,7 +85,7 @@ def summarize(shift: str, records: Sequence[SegmentRecord], runs: int) -> ShiftS
         low_friction_m=float(length[valid & (mu < MU_LOW)].sum()),
         decision_m={d.name: float(sum(r.length_m for r in records if r.decision == d))
                     for d in Decision},
-        pavement_c=_min_mean(pavement, duration), air_c=_min_mean(air, duration),
+        pavement_c=min_mean(pavement, duration), air_c=min_mean(air, duration),
         flagged_m={f.name.lower(): float(sum(r.length_m for r in records if r.flags & f))
                    for f in Flag})
 
