@@ -4,12 +4,15 @@ The installed relay, controller and cab_display_node, fed a cold icy road from t
 the page shows what was published, its buttons reach the controller and change what the
 relay does, a manual blast ends by itself, another truck's report near the truck is
 shown and treated, and stale data and a lost connection are shown.
-The page is saved as docs/figures/cab_display.png and, with a fleet hint, as
-cab_display_fleet_hint.png.
+The page is saved (cab_display.png and, with a fleet hint, cab_display_fleet_hint.png)
+in the test's temporary directory; with SNOWPLOW_RENEW_FIGURES=1 in docs/figures, where
+the README's picture comes from.
 """
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
 import re
 import socket
 import time
@@ -30,10 +33,18 @@ from node_processes import INSTALL, WORKSPACE, finish, interrupt, start
 from road_feed import RoadFeed
 from topic_probe import TopicProbe
 
-SCREENSHOT = WORKSPACE / 'docs' / 'figures' / 'cab_display.png'
+FIGURES = WORKSPACE / 'docs' / 'figures'
 CONFIG = INSTALL / 'applicator_control' / 'share' / 'applicator_control' / 'config' / \
     'cab_display.yaml'
 BLAST_S = 2.0
+
+
+def save_screenshot(driver, name: str, tmp_path: Path) -> None:
+    """The page as `name`, in docs/figures with SNOWPLOW_RENEW_FIGURES=1, else in tmp_path."""
+    folder = FIGURES if os.environ.get('SNOWPLOW_RENEW_FIGURES') == '1' else tmp_path
+    folder.mkdir(parents=True, exist_ok=True)
+    assert driver.save_screenshot(str(folder / name))
+    assert (folder / name).stat().st_size > 10_000, 'the screenshot is blank'
 
 
 class Cab:
@@ -102,7 +113,7 @@ def _listening(port: int) -> bool:
         return s.connect_ex(('127.0.0.1', port)) == 0
 
 
-def test_the_page_shows_what_the_graph_published(cab):
+def test_the_page_shows_what_the_graph_published(cab, tmp_path):
     assert cab.shows(lambda: cab.text('mu') == '0.15'), cab.text('mu')
     assert 'band-red' in cab.classes('friction-card')
     assert cab.shows(lambda: cab.text('pavement') == '10 °F')
@@ -114,8 +125,7 @@ def test_the_page_shows_what_the_graph_published(cab):
     assert cab.text('material') == '—', 'no treatment record in this graph'
     assert 'active' in cab.classes('btn-automatic')
     assert cab.driver.execute_script('return window.cabSnapshots') >= 5
-    SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
-    assert cab.driver.save_screenshot(str(SCREENSHOT))
+    save_screenshot(cab.driver, 'cab_display.png', tmp_path)
 
 
 def test_the_material_of_the_shift_is_shown_once_a_node_publishes_it(cab):
@@ -149,7 +159,7 @@ def test_a_manual_blast_from_the_page_ends_by_itself(cab):
     assert cab.text('btn-blast') == 'BLAST'
 
 
-def test_a_fleet_hint_near_the_truck_is_shown_and_treated(cab):
+def test_a_fleet_hint_near_the_truck_is_shown_and_treated(cab, tmp_path):
     """Another truck's low-friction report 30 s old where the truck is, on a road its
     own wheel finds dry: the page names the truck, the age and the distance, and says it
     is treating; with the fix gone the hint and the spreading end."""
@@ -170,7 +180,7 @@ def test_a_fleet_hint_near_the_truck_is_shown_and_treated(cab):
         assert 30 <= int(said.match(cab.text('hint'))[1]) < 60
         assert 'active' in cab.classes('hint')
         assert cab.text('advice').startswith('spot treatment: fleet hint from truck plow-9')
-        assert cab.driver.save_screenshot(str(SCREENSHOT.with_name('cab_display_fleet_hint.png')))
+        save_screenshot(cab.driver, 'cab_display_fleet_hint.png', tmp_path)
     finally:
         cab.road.fix = None
     assert cab.shows(lambda: cab.text('hint') == 'no fleet hint' and not cab.relay_on(), 5)
