@@ -1,6 +1,7 @@
 """treatment_logger_node over DDS on a simulated drive: the record's totals equal the
-drive's truth, a SIGKILL loses at most the open segment and a restart appends, a foreign
-file stops it with one line; and the installed shift_report reads what it wrote."""
+drive's truth, a SIGKILL loses at most the open segment and a restart appends, a full disk
+loses nothing, a foreign file stops it with one line; and the installed shift_report reads
+what it wrote."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import sqlite3
 import subprocess
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from graph_runner import latest_values
 import pytest
 from selenium.webdriver.common.by import By
@@ -222,6 +223,75 @@ def test_a_killed_logger_loses_at_most_one_segment_and_a_restart_appends(probe,
     unsent = drive.distance(half + 1.0 - drive.t0) - drive.distance(last_sample - drive.t0)
     truth = drive.distance(drive.duration_s) - unsent
     assert truth - SEGMENT_M - 1.0 < distance <= truth + 1.0
+
+
+def file_size_limit(proc, limit: str) -> None:
+    """Set the soft limit of the process's largest writable file (RLIMIT_FSIZE, bytes)."""
+    subprocess.run(['prlimit', f'--pid={proc.pid}', f'--fsize={limit}:'], check=True,
+                   timeout=10)
+
+
+def test_a_full_disk_loses_no_segment_and_the_record_goes_on_when_there_is_room(
+        probe, tmp_path: Path):
+    """While no write to the file can succeed (RLIMIT_FSIZE of 4 KB: the journal and every
+    page past 4 KB fail, as on a disk with no room) the finished segments wait in memory,
+    /diagnostics says ERROR; once there is room they are all written, in order."""
+    if not shutil.which('prlimit'):
+        pytest.skip('prlimit (util-linux) is not installed')
+    record = tmp_path / 'shift.gpkg'
+    drive = TreatmentDrive(time.time() - 400.0, laps=1)
+    events = list(drive.events())
+    third = drive.duration_s / 3
+    parts = [[e for e in events if drive.t0 + k * third <= e.stamp < drive.t0 + (k + 1) * third]
+             for k in range(3)]
+    # no log file: the limit would stop it too
+    proc = logger(record, '--disable-external-lib-logs')
+    feed = DriveFeed(probe)
+
+    def status() -> dict[str, str]:
+        return latest_values(probe.messages('/diagnostics'), 'treatment_logger_node')
+
+    try:
+        wait_joined(probe, feed, proc)
+        send(probe, feed, drive, parts[0])
+        time.sleep(0.5)
+        before = len(probe.messages('/treatment/segment'))
+        file_size_limit(proc, '4096')
+        full_from = len(probe.messages('/diagnostics'))
+        for k in range(3):  # the middle third, in chunks, each taken before the next
+            chunk = [e for e in parts[1] if drive.t0 + third * (1 + k / 3) <= e.stamp
+                     < drive.t0 + third * (1 + (k + 1) / 3)]
+            feed.send(chunk, SPEEDUP)
+            kept = (drive.distance(third * (1 + (k + 1) / 3)) - drive.distance(third)) \
+                // SEGMENT_M - 1
+            assert probe.wait_for(
+                lambda kept=kept: int(status().get('pending_segments', 0)) >= kept, 60), \
+                f'the logger did not keep the segments: {status()}'
+        full = [s for a in probe.messages('/diagnostics')[full_from:] for s in a.status
+                if s.name.startswith('treatment_logger_node')]
+        assert any(s.level == DiagnosticStatus.ERROR
+                   and s.message.startswith('cannot write the record') for s in full), full
+        assert len(probe.messages('/treatment/segment')) == before, 'published, not written'
+        file_size_limit(proc, 'unlimited')
+        send(probe, feed, drive, parts[2],
+             odometer_offset_m=drive.distance(2 * third))
+        assert probe.wait_for(lambda: status().get('pending_segments') == '0'
+                              and status().get('total_lb') is not None, 10)
+    finally:
+        code, out = interrupt(proc)
+    assert code == 0, out
+    assert out.count('cannot write') == 1, out
+    said = out.split('cannot write ')[1].splitlines()[0]
+    assert 'disk I/O error' in said and 'MB free on its disk' in said, said
+    assert 'is written again' in out, out
+    assert rows(record, 'PRAGMA quick_check') == [('ok',)]
+    (distance, count, first, last), = rows(
+        record, 'SELECT sum(length_m), count(*), min(fid), max(fid) FROM treatment_segments')
+    assert distance == pytest.approx(drive.distance(drive.duration_s), rel=1e-3)
+    assert (first, last) == (1, count)
+    assert rows(record, 'SELECT count(*) FROM treatment_runs') == [(1,)]
+    assert [m.segment_id for m in probe.messages('/treatment/segment')] == \
+        list(range(1, count + 1))
 
 
 def test_a_foreign_record_file_stops_the_logger_with_one_line(tmp_path: Path):

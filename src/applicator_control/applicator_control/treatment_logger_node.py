@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import replace
 from datetime import UTC, datetime
 from pathlib import Path
+import shutil
 import sqlite3
 import time
 
@@ -230,11 +231,15 @@ class TreatmentLoggerNode(Node):
                 written += 1
                 self._account.add(record)
                 self._segment_pub.publish(self._segment_msg(record, fid))
+            if self._write_error:
+                self.get_logger().info(f'{self._record.path} is written again: {written} '
+                                       'segments kept since the error are in it')
             self._write_error = ''
         except (sqlite3.Error, RecordError, OSError) as error:
             if not self._write_error:
-                self.get_logger().error(f'cannot write {self._record.path}: {error}; '
-                                        'keeping the segments to retry')
+                self.get_logger().error(
+                    f'cannot write {self._record.path}: {error} ({_free(self._record.path)});'
+                    ' keeping the segments to retry')
             self._write_error = str(error)
         self._last = self._pending[written - 1] if written else self._last
         del self._pending[:written]
@@ -296,6 +301,14 @@ class TreatmentLoggerNode(Node):
         if last is not None:
             self._finished([last])
         self._record.close()
+
+
+def _free(path: Path) -> str:
+    """The room left on the file's disk, for the error line."""
+    try:
+        return f'{shutil.disk_usage(path.parent).free / 1e6:.0f} MB free on its disk'
+    except OSError as error:
+        return f'free space unknown: {error}'
 
 
 def main(args: list[str] | None = None) -> None:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import math
 from pathlib import Path
+import resource
 import shutil
 import sqlite3
 import struct
@@ -129,6 +130,29 @@ def test_opening_again_appends_to_the_shift(shift: Path, records):
         assert run == 2 and fid == len(records) + 1 and record.runs() == 2
         total = MaterialAccount().add_all(s.record for s in record.segments())
     assert total.segments == len(records) + 1
+
+
+def test_a_write_without_room_fails_with_its_cause_and_the_next_one_with_room_succeeds(
+        tmp_path: Path, records):
+    """RLIMIT_FSIZE of 4 KB in this process: every write past 4 KB of a file fails, as on
+    a full disk (Python ignores SIGXFSZ, so the write returns EFBIG)."""
+    path = tmp_path / 'shift.gpkg'
+    with TreatmentRecord(path) as record:
+        run = record.start_run(T0, {})
+        record.append(records[0], run)
+        soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (4096, hard))
+        try:
+            with pytest.raises(sqlite3.OperationalError) as failed:
+                record.append(records[1], run)
+        finally:
+            resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))
+        assert 'rollback' not in str(failed.value), 'the cause was hidden'
+        assert record.append(records[1], run) == 2
+    assert sqlite3.connect(path).execute('PRAGMA quick_check').fetchone() == ('ok',)
+    with TreatmentRecord(path, read_only=True) as record:
+        assert [s.record.start_time for s in record.segments()] == \
+            pytest.approx([r.start_time for r in records[:2]], abs=1e-3)
 
 
 def test_a_record_without_a_fix_has_null_geometry(tmp_path: Path):

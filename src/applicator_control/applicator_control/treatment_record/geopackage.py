@@ -10,6 +10,7 @@ that is not such a GeoPackage, or is damaged, raises RecordError with one line s
 from __future__ import annotations
 
 from collections.abc import Iterator
+import contextlib
 from dataclasses import dataclass
 from datetime import UTC, datetime
 import json
@@ -302,7 +303,21 @@ class _Transaction:
         self._db.execute('BEGIN IMMEDIATE')
 
     def __exit__(self, exc_type: type[BaseException] | None, *exc: object) -> None:
-        self._db.execute('ROLLBACK' if exc_type else 'COMMIT')
+        if exc_type is None:
+            try:
+                self._db.execute('COMMIT')
+                return
+            except sqlite3.Error:
+                self._rollback()
+                raise
+        self._rollback()
+
+    def _rollback(self) -> None:
+        """Undo what is left of a failed transaction. SQLite may have rolled it back
+        itself (a full disk, an I/O error); the error that failed it is the one raised."""
+        if self._db.in_transaction:
+            with contextlib.suppress(sqlite3.Error):
+                self._db.execute('ROLLBACK')
 
 
 def _record(row: dict[str, object]) -> SegmentRecord:
