@@ -179,7 +179,10 @@ def test_a_fleet_hint_near_the_truck_is_shown_and_treated(cab, tmp_path):
             cab.text('hint')
         assert 30 <= int(said.match(cab.text('hint'))[1]) < 60
         assert 'active' in cab.classes('hint')
-        assert cab.text('advice').startswith('spot treatment: fleet hint from truck plow-9')
+        # the hint reads TREATING from the scheduled ON, the reason from the ON edge on:
+        # the page may show the edge one snapshot after the relay reported it
+        assert cab.shows(lambda: cab.text('advice').startswith(
+            'spot treatment: fleet hint from truck plow-9'), 5), cab.text('advice')
         save_screenshot(cab.driver, 'cab_display_fleet_hint.png', tmp_path)
     finally:
         cab.road.fix = None
