@@ -13,10 +13,13 @@ from __future__ import annotations
 import pytest
 from regression.replay import (
     BAGS,
+    DIAGNOSTICS,
     MAX_LAG_S,
     Recording,
+    alert_messages,
     bag_named,
     compare,
+    controller_reports,
     key_metrics,
     load_golden,
     replay,
@@ -51,10 +54,12 @@ def replayed(request) -> tuple[str, Recording]:
 def test_the_replay_matches_the_golden_metrics(replayed):
     name, recording = replayed
     found = differences(recording, name)
+    why = alert_messages(controller_reports(recording.messages[DIAGNOSTICS]))
     assert not found, (f'{name} differs from tests/regression/golden/{name}.yaml '
                        '(- golden, + now); after an intended change run '
                        '`python tests/regression/regenerate.py --only '
-                       f'{name}`:\n' + '\n'.join(found))
+                       f'{name}`:\n' + '\n'.join(found)
+                       + '\nthe controller\'s ERROR reports:\n' + '\n'.join(why))
 
 
 def test_the_material_lands_where_the_true_friction_is_low(replayed):

@@ -546,6 +546,16 @@ def alerts(reports: Sequence[tuple[float, DiagnosticStatus]]) -> list[dict]:
     return episodes
 
 
+def alert_messages(reports: Sequence[tuple[float, DiagnosticStatus]]) -> list[str]:
+    """Each distinct message of the controller's ERROR reports, at its first data time:
+    why the alerts of `alerts` were raised, for a failure message."""
+    first: dict[str, float] = {}
+    for t, status in reports:
+        if status.level == DiagnosticStatus.ERROR:
+            first.setdefault(status.message, t)
+    return [f'{_t(t):7.2f} s {message}' for message, t in first.items()]
+
+
 def _wheel_track(bag: Path) -> WheelTrack:
     """The wheel's road position over data time, from the bag's samples."""
     return WheelTrack([WheelSamples(
