@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+import resource
 import shutil
 import signal
 import sqlite3
@@ -225,9 +226,10 @@ def test_a_killed_logger_loses_at_most_one_segment_and_a_restart_appends(probe,
     assert truth - SEGMENT_M - 1.0 < distance <= truth + 1.0
 
 
-def file_size_limit(proc, limit: str) -> None:
+def file_size_limit(proc, limit: int) -> None:
     """Set the soft limit of the process's largest writable file (RLIMIT_FSIZE, bytes)."""
-    subprocess.run(['prlimit', f'--pid={proc.pid}', f'--fsize={limit}:'], check=True,
+    value = 'unlimited' if limit == resource.RLIM_INFINITY else str(limit)
+    subprocess.run(['prlimit', f'--pid={proc.pid}', f'--fsize={value}:'], check=True,
                    timeout=10)
 
 
@@ -256,7 +258,7 @@ def test_a_full_disk_loses_no_segment_and_the_record_goes_on_when_there_is_room(
         send(probe, feed, drive, parts[0])
         time.sleep(0.5)
         before = len(probe.messages('/treatment/segment'))
-        file_size_limit(proc, '4096')
+        file_size_limit(proc, 4096)
         full_from = len(probe.messages('/diagnostics'))
         for k in range(3):  # the middle third, in chunks, each taken before the next
             chunk = [e for e in parts[1] if drive.t0 + third * (1 + k / 3) <= e.stamp
@@ -272,11 +274,11 @@ def test_a_full_disk_loses_no_segment_and_the_record_goes_on_when_there_is_room(
         assert any(s.level == DiagnosticStatus.ERROR
                    and s.message.startswith('cannot write the record') for s in full), full
         assert len(probe.messages('/treatment/segment')) == before, 'published, not written'
-        file_size_limit(proc, 'unlimited')
+        file_size_limit(proc, resource.getrlimit(resource.RLIMIT_FSIZE)[0])  # inherited
         send(probe, feed, drive, parts[2],
              odometer_offset_m=drive.distance(2 * third))
         assert probe.wait_for(lambda: status().get('pending_segments') == '0'
-                              and status().get('total_lb') is not None, 10)
+                              and status().get('total_lb') is not None, 10), status()
     finally:
         code, out = interrupt(proc)
     assert code == 0, out
