@@ -5,6 +5,7 @@ what it wrote."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 import resource
@@ -21,7 +22,11 @@ from selenium.webdriver.common.by import By
 from treatment_feed import DriveFeed
 
 from applicator_control.treatment_logger_node import SEGMENT_QOS, TOTALS_QOS
-from applicator_control.treatment_record.simulated_drive import Event, TreatmentDrive
+from applicator_control.treatment_record.simulated_drive import (
+    Event,
+    TreatmentDrive,
+    record_drive,
+)
 from friction_msgs.msg import MaterialTotals, TreatmentSegment
 from snowplow_runtime.units import METRES_PER_MILE
 
@@ -70,8 +75,10 @@ def wait_caught_up(probe: TopicProbe, road_m: float) -> None:
 
 
 def send(probe: TopicProbe, feed: DriveFeed, drive: TreatmentDrive, events: list[Event],
-         odometer_offset_m: float = 0.0) -> None:
-    """Send `events` in chunks, each once the logger has caught up with the last."""
+         odometer_offset_m: float = 0.0,
+         taken: Callable[[float], None] | None = None) -> None:
+    """Send `events` in chunks, each once the logger has caught up with the last: has
+    published its segments, or `taken(last sample stamp of the chunk)` returned."""
     start = min(e.stamp for e in events)
     end = max(e.stamp for e in events)
     while start <= end:
@@ -81,8 +88,11 @@ def send(probe: TopicProbe, feed: DriveFeed, drive: TreatmentDrive, events: list
         if samples:
             last = max(e.stamp + (len(e.values['speed']) - 1) / 400.0 for e in samples)
             first = min(e.stamp for e in events if e.kind == 'samples')
-            wait_caught_up(probe, odometer_offset_m + drive.distance(last - drive.t0)
-                           - drive.distance(first - drive.t0))
+            if taken is not None:
+                taken(last)
+            else:
+                wait_caught_up(probe, odometer_offset_m + drive.distance(last - drive.t0)
+                               - drive.distance(first - drive.t0))
         start += CHUNK_S
 
 
@@ -260,15 +270,17 @@ def test_a_full_disk_loses_no_segment_and_the_record_goes_on_when_there_is_room(
         before = len(probe.messages('/treatment/segment'))
         file_size_limit(proc, 4096)
         full_from = len(probe.messages('/diagnostics'))
-        for k in range(3):  # the middle third, in chunks, each taken before the next
-            chunk = [e for e in parts[1] if drive.t0 + third * (1 + k / 3) <= e.stamp
-                     < drive.t0 + third * (1 + (k + 1) / 3)]
-            feed.send(chunk, SPEEDUP)
-            kept = (drive.distance(third * (1 + (k + 1) / 3)) - drive.distance(third)) \
-                // SEGMENT_M - 1
+        ends = [r.end_time for r in record_drive(drive)]  # the same segmenter, offline
+
+        def kept(last_sample: float) -> None:
+            """Wait until the logger holds, unwritten, all but one of the segments that
+            ended before `last_sample`."""
+            finished = sum(end < last_sample for end in ends) - before
             assert probe.wait_for(
-                lambda kept=kept: int(status().get('pending_segments', 0)) >= kept, 60), \
+                lambda: int(status().get('pending_segments', 0)) >= finished - 1, 60), \
                 f'the logger did not keep the segments: {status()}'
+
+        send(probe, feed, drive, parts[1], taken=kept)
         full = [s for a in probe.messages('/diagnostics')[full_from:] for s in a.status
                 if s.name.startswith('treatment_logger_node')]
         assert any(s.level == DiagnosticStatus.ERROR
@@ -292,6 +304,8 @@ def test_a_full_disk_loses_no_segment_and_the_record_goes_on_when_there_is_room(
     assert distance == pytest.approx(drive.distance(drive.duration_s), rel=1e-3)
     assert (first, last) == (1, count)
     assert rows(record, 'SELECT count(*) FROM treatment_runs') == [(1,)]
+    # the open segment, written on the way out, is published too
+    probe.wait_for(lambda: len(probe.messages('/treatment/segment')) == count, 5)
     assert [m.segment_id for m in probe.messages('/treatment/segment')] == \
         list(range(1, count + 1))
 
