@@ -121,9 +121,11 @@ def test_modes_blast_and_restart_over_dds(probe, tmp_path):
         assert probe.wait_for(lambda: status(probe).mode == 'off', 2)
         refused = set_mode_parameter(probe, 'turbo')
         assert not refused.successful and 'unknown mode' in refused.reason
+        # a report may come between the mode change and the refusal: wait for one after both
         assert probe.wait_for(lambda: latest_values(
-            probe.messages('/diagnostics'), 'controller_node: operator').get('mode') == 'off',
-            5)
+            probe.messages('/diagnostics'), 'controller_node: operator').get('mode') == 'off'
+            and latest_values(probe.messages('/diagnostics'), 'controller_node: operator')
+            .get('rejected_requests') == '1', 5)
         values = latest_values(probe.messages('/diagnostics'), 'controller_node: operator')
         assert values['mode_changes'] == '1' and values['rejected_requests'] == '1'
     finally:
